@@ -1,0 +1,142 @@
+"""Inverse dynamics along a trajectory and the torque feasibility check.
+
+tau = M(q) qdd + c(q, qd) + g(q)   (notes 000, "Dynamic equations of a planar 2R
+open chain"; in general the rigid-body equation of motion), evaluated by
+pinocchio's recursive Newton-Euler algorithm at every sample.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from timing.trajectory import Trajectory
+from worlds.errors import InvalidRequest
+
+
+def _check_model(model: pin.Model) -> int:
+    """dof of `model`; the (N, dof) layout needs nq == nv (no continuous/free joints)."""
+    if model.nq != model.nv:
+        raise InvalidRequest(
+            f"model {model.name!r} has nq={model.nq} != nv={model.nv}; the dynamics stage "
+            "supports only revolute and prismatic joints (nq == nv)", field="model")
+    return model.nv
+
+
+def _samples(name: str, a, dof: int, n: int | None = None) -> np.ndarray:
+    """`a` as a C-contiguous (N, dof) float64 array of finite values, else InvalidRequest."""
+    arr = np.ascontiguousarray(a, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != dof or (n is not None and arr.shape[0] != n):
+        rows = "N" if n is None else str(n)
+        raise InvalidRequest(f"{name} must have shape ({rows}, {dof}), got {arr.shape}",
+                             field=name)
+    if not np.isfinite(arr).all():
+        raise InvalidRequest(f"{name} contains non-finite values", field=name)
+    return arr
+
+
+def _effort_limit(effort_limit, dof: int) -> np.ndarray:
+    """(dof,) N m, every entry > 0 (inf means unlimited), else InvalidRequest naming the joint."""
+    lim = np.asarray(effort_limit, dtype=np.float64)
+    if lim.shape != (dof,):
+        raise InvalidRequest(f"effort_limit must have shape ({dof},), got {lim.shape}",
+                             field="effort_limit")
+    bad = np.flatnonzero(~(lim > 0.0))
+    if bad.size:
+        j = int(bad[0])
+        raise InvalidRequest(f"effort_limit[{j}] must be > 0 N m, got {lim[j]!r}",
+                             field="effort_limit")
+    return lim
+
+
+def _trajectory(traj: Trajectory, dof: int) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                     np.ndarray]:
+    """Validated (t (N,), q, qd, qdd (N, dof)) arrays of `traj`."""
+    t = np.ascontiguousarray(traj.t, dtype=np.float64)
+    if t.ndim != 1 or t.size == 0 or not np.isfinite(t).all():
+        raise InvalidRequest(f"trajectory.t must be a non-empty finite (N,) array, got shape "
+                             f"{t.shape}", field="trajectory.t")
+    if t.size > 1 and not (np.diff(t) > 0).all():
+        raise InvalidRequest("trajectory.t must be strictly increasing", field="trajectory.t")
+    n = t.size
+    q = _samples("trajectory.q", traj.q, dof, n)
+    qd = _samples("trajectory.qd", traj.qd, dof, n)
+    qdd = _samples("trajectory.qdd", traj.qdd, dof, n)
+    return t, q, qd, qdd
+
+
+def inverse_dynamics(model: pin.Model, q, qd, qdd) -> np.ndarray:
+    """Joint torques tau = M(q) qdd + c(q, qd) + g(q) at every sample, by RNEA.
+
+    q: (N, dof) rad, qd: (N, dof) rad/s, qdd: (N, dof) rad/s^2 (dof = model.nv,
+    revolute/prismatic joints only). Returns tau: (N, dof) N m (N for prismatic).
+    Gravity is `model.gravity`. Uses its own `model.createData()`; `model` is not touched.
+    """
+    dof = _check_model(model)
+    q = _samples("q", q, dof)
+    n = q.shape[0]
+    qd = _samples("qd", qd, dof, n)
+    qdd = _samples("qdd", qdd, dof, n)
+    data = model.createData()
+    tau = np.empty((n, dof))
+    for i in range(n):
+        tau[i] = pin.rnea(model, data, q[i], qd[i], qdd[i])
+    return tau
+
+
+@dataclass(frozen=True, eq=False)
+class FeasibilityReport:
+    """Torques along a trajectory against the effort limits.
+
+    tau: (N, dof) N m, inverse dynamics at the trajectory samples.
+    peak_torque_ratio: (dof,) max_k |tau[k, j]| / effort_limit[j] (dimensionless).
+    torque_ok: every |tau[k, j]| <= effort_limit[j] (peak_torque_ratio <= 1).
+    first_violation: (time s, joint index) of the earliest sample where some joint
+    exceeds its limit (the lowest joint index if several do at that sample), or None.
+    """
+
+    tau: np.ndarray
+    peak_torque_ratio: np.ndarray
+    torque_ok: bool
+    first_violation: tuple[float, int] | None
+
+    def as_dict(self, joint_names: tuple[str, ...] | None = None) -> dict:
+        """JSON-ready summary: torque_ok, peak_torque_ratio (list), first_violation.
+
+        first_violation is {"time": s, "joint": name} (the joint's index when
+        `joint_names` is not given) or None.
+        """
+        fv = None
+        if self.first_violation is not None:
+            t, j = self.first_violation
+            fv = {"time": float(t), "joint": joint_names[j] if joint_names is not None else int(j)}
+        return {"torque_ok": bool(self.torque_ok),
+                "peak_torque_ratio": [float(r) for r in self.peak_torque_ratio],
+                "first_violation": fv}
+
+
+def check_torque(model: pin.Model, effort_limit, traj: Trajectory) -> FeasibilityReport:
+    """Inverse dynamics of `traj` checked against `effort_limit`.
+
+    effort_limit: (dof,) N m, each > 0 (inf = unlimited), e.g. `Robot.effort_limit`.
+    traj: samples (N, dof) in rad, rad/s, rad/s^2. The check is at the samples only;
+    a violation between samples of a coarse trajectory is not seen.
+    Raises InvalidRequest on shape mismatch or non-finite input; a violation is
+    reported (torque_ok False), not raised: the caller decides.
+    """
+    dof = _check_model(model)
+    lim = _effort_limit(effort_limit, dof)
+    t, q, qd, qdd = _trajectory(traj, dof)
+    tau = inverse_dynamics(model, q, qd, qdd)
+    abs_tau = np.abs(tau)
+    ratio = abs_tau.max(axis=0) / lim
+    over = abs_tau > lim
+    first = None
+    if over.any():
+        k = int(np.flatnonzero(over.any(axis=1))[0])
+        j = int(np.flatnonzero(over[k])[0])
+        first = (float(t[k]), j)
+    return FeasibilityReport(tau=tau, peak_torque_ratio=ratio, torque_ok=first is None,
+                             first_violation=first)

@@ -1,0 +1,215 @@
+"""`zenplan`: plan in-process, serve over Zenoh, send requests, export the schema.
+
+Exit codes: 0 SUCCESS, 1 any other status (or no answer), 2 usage errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import sys
+import threading
+from pathlib import Path
+
+from service.transport import DEFAULT_ENDPOINT
+
+
+class UsageError(Exception):
+    """Bad command-line usage: exit code 2."""
+
+
+def _configuration(text: str):
+    """A configuration name, or joint values as '0.1,0.2' or a JSON list."""
+    text = text.strip()
+    if text.startswith("["):
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as e:
+            raise UsageError(f"cannot read {text!r} as a JSON list: {e}") from None
+    if "," in text or _is_number(text):
+        try:
+            return [float(v) for v in text.split(",") if v.strip()]
+        except ValueError:
+            raise UsageError(f"cannot read {text!r} as comma-separated joint values") from None
+    return text
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def _build_request(args) -> bytes | dict:
+    """The request of `zenplan plan`: a file, or flags; flags override the file's fields."""
+    if args.request:
+        try:
+            text = Path(args.request).read_text()
+        except OSError as e:
+            raise UsageError(f"cannot read {args.request}: {e}") from None
+        overrides = any(v is not None for v in (args.world, args.start, args.goal, args.planner,
+                                                 args.seed, args.time_limit, args.timing))
+        if not overrides:
+            return text.encode()
+        try:
+            request = json.loads(text)
+        except json.JSONDecodeError:
+            return text.encode()  # let the pipeline report the malformed JSON
+        if not isinstance(request, dict):
+            return text.encode()
+    else:
+        if not (args.world and args.start and args.goal):
+            raise UsageError("give REQUEST.json, or --world, --start and --goal")
+        request = {}
+    for key in ("world",):
+        if getattr(args, key) is not None:
+            request[key] = getattr(args, key)
+    for key in ("start", "goal"):
+        if getattr(args, key) is not None:
+            request[key] = _configuration(getattr(args, key))
+    planner = dict(request.get("planner") or {}) if isinstance(request.get("planner") or {}, dict) \
+        else request.get("planner")
+    if isinstance(planner, dict):
+        for flag, key in ((args.planner, "type"), (args.seed, "seed"), (args.time_limit, "time_limit")):
+            if flag is not None:
+                planner[key] = flag
+        if planner:
+            request["planner"] = planner
+    if args.timing is not None:
+        timing = request.get("timing") or {}
+        if isinstance(timing, dict):
+            request["timing"] = {**timing, "method": args.timing}
+    return request
+
+
+def summary(response: dict) -> str:
+    """A few human-readable lines about a response."""
+    lines = [f"{response.get('status')}: {response.get('message', '')}"]
+    if response.get("id"):
+        lines[0] = f"[{response['id']}] " + lines[0]
+    traj = response.get("trajectory")
+    if traj:
+        lines.append(f"  path: {len(response.get('path', []))} waypoints; trajectory: "
+                     f"{traj['t'][-1]:.3f} s, {len(traj['t'])} samples")
+    feas = response.get("feasibility")
+    if feas:
+        ratios = ", ".join(f"{r:.2f}" for r in feas["peak_torque_ratio"])
+        lines.append(f"  peak |tau| / effort limit per joint: {ratios}")
+    track = response.get("tracking")
+    if track:
+        lines.append(f"  tracking: rms {track['rms_error']:.2e} rad, max {track['max_error']:.2e} rad")
+    timings = response.get("timings_ms") or {}
+    if timings:
+        lines.append("  ms: " + ", ".join(f"{k} {v:.1f}" for k, v in timings.items()))
+    return "\n".join(lines)
+
+
+def _print_response(response: dict, as_json: bool) -> int:
+    print(json.dumps(response) if as_json else summary(response))
+    return 0 if response.get("status") == "SUCCESS" else 1
+
+
+def cmd_plan(args) -> int:
+    from service import pipeline
+
+    response = pipeline.run(_build_request(args)).as_json()
+    return _print_response(response, args.json)
+
+
+def cmd_request(args) -> int:
+    from service.client import ServiceError, request
+
+    try:
+        payload = Path(args.request_file).read_bytes()
+    except OSError as e:
+        raise UsageError(f"cannot read {args.request_file}: {e}") from None
+    try:
+        body = request(payload, connect=args.connect, timeout=args.timeout)
+    except ServiceError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    try:
+        response = json.loads(body)
+    except ValueError:
+        print(f"error: the server's reply is not JSON: {body[:200]!r}", file=sys.stderr)
+        return 1
+    return _print_response(response, args.json)
+
+
+def cmd_serve(args) -> int:
+    from service.server import PlanningServer
+
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s",
+                        stream=sys.stderr)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    with PlanningServer(listen=args.listen, connect=args.connect):
+        print(f"zenplan serving on {', '.join(args.listen or []) or '(no listen endpoint)'}",
+              file=sys.stderr, flush=True)
+        stop.wait()
+    return 0
+
+
+def cmd_schema(args) -> int:
+    from service.request import request_schema
+
+    print(json.dumps(request_schema(), indent=2))
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(prog="zenplan", description=__doc__.splitlines()[0])
+    sub = top.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("plan", help="run a request through the pipeline in this process")
+    p.add_argument("request", nargs="?", help="request JSON file")
+    p.add_argument("--world", help="built-in world name or world file")
+    p.add_argument("--start", help="configuration name, or joint values '0.1,0.2' (rad)")
+    p.add_argument("--goal", help="configuration name, or joint values (rad)")
+    p.add_argument("--planner", help="planner.type")
+    p.add_argument("--seed", type=int, help="planner.seed")
+    p.add_argument("--time-limit", type=float, help="planner.time_limit, s")
+    p.add_argument("--timing", help="timing.method")
+    p.add_argument("--json", action="store_true", help="print the full response as JSON")
+    p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("serve", help="serve planning requests over Zenoh")
+    p.add_argument("--listen", action="append", help=f"endpoint to listen on "
+                   f"(repeatable; default {DEFAULT_ENDPOINT})")
+    p.add_argument("--connect", action="append", default=[], help="endpoint to connect to (repeatable)")
+    p.set_defaults(func=cmd_serve)
+
+    p = sub.add_parser("request", help="send a request file to a server and print its answer")
+    p.add_argument("request_file", help="request JSON file, sent as is")
+    p.add_argument("--connect", action="append", help=f"server endpoint (default {DEFAULT_ENDPOINT})")
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds to wait for the answer")
+    p.add_argument("--json", action="store_true", help="print the full response as JSON")
+    p.set_defaults(func=cmd_request)
+
+    p = sub.add_parser("schema", help="print the request's JSON Schema")
+    p.set_defaults(func=cmd_schema)
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    if args.command == "serve" and not args.listen:
+        args.listen = [DEFAULT_ENDPOINT]
+    if args.command == "request" and not args.connect:
+        args.connect = [DEFAULT_ENDPOINT]
+    try:
+        return args.func(args)
+    except UsageError as e:
+        print(f"zenplan {args.command}: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,136 @@
+"""The one place that runs the stages in order and turns errors into a status.
+
+Every front end (Zenoh server, `zenplan plan`, batch) calls `run`.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from functools import lru_cache
+
+import numpy as np
+
+from collision import CollisionChecker
+from dynamics import check_torque, simulate_tracking
+from planner import plan
+from service.request import PlanRequest, parse_request, request_id_of
+from service.response import PlanResponse
+from timing import time_parameterize
+from worlds import World, load_world
+from worlds.errors import (InvalidGoal, InvalidRequest, InvalidStart, Status, TorqueInfeasible,
+                           ZenplanError)
+
+log = logging.getLogger("zenplan")
+
+
+@lru_cache(maxsize=16)
+def _checker(world: World, resolution: float) -> CollisionChecker:
+    """One checker per (world, resolution) in this process; not shared across threads."""
+    return CollisionChecker(world, resolution=resolution)
+
+
+def run(payload: bytes | str | dict | PlanRequest) -> PlanResponse:
+    """Run a request through load, plan, timing, dynamics and tracking. Never raises."""
+    timings: dict[str, float] = {}
+    t_total = time.perf_counter()
+    response = PlanResponse(status=Status.INTERNAL_ERROR, timings_ms=timings)
+    try:
+        request = payload if isinstance(payload, PlanRequest) else parse_request(payload)
+        response.id = request.id
+        _run_stages(request, response, timings)
+    except ZenplanError as e:
+        response.status, response.message, response.field = e.status, e.message, e.field
+    except Exception as e:  # noqa: BLE001 - the pipeline must answer, never crash the caller
+        log.exception("internal error")
+        response.status = Status.INTERNAL_ERROR
+        response.message = f"internal error: {type(e).__name__}: {e}"
+    if response.id is None and not isinstance(payload, PlanRequest):
+        response.id = request_id_of(payload)
+    timings["total"] = (time.perf_counter() - t_total) * 1e3
+    return response
+
+
+def _timed(timings: dict, stage: str):
+    class _Timer:
+        def __enter__(self):
+            self.t0 = time.perf_counter()
+
+        def __exit__(self, *exc):
+            timings[stage] = (time.perf_counter() - self.t0) * 1e3
+            return False
+
+    return _Timer()
+
+
+def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> None:
+    with _timed(timings, "load"):
+        world = load_world(request.world)
+        checker = _checker(world, request.planner.resolution)
+        start = _resolve(world, request.start, "start")
+        goal = _resolve(world, request.goal, "goal")
+        _require_valid(checker, start, "start", InvalidStart)
+        _require_valid(checker, goal, "goal", InvalidGoal)
+    robot = world.robot
+
+    with _timed(timings, "plan"):
+        result = plan(checker, start, goal, request.planner)
+    response.seed = result.seed
+    response.path = result.path
+    response.planner_stats = {"planning_time_s": result.planning_time,
+                              "simplify_time_s": result.simplify_time, **result.stats}
+
+    with _timed(timings, "timing"):
+        traj = time_parameterize(result.path, robot.velocity_limit, robot.acceleration_limit,
+                                 request.timing)
+    response.trajectory = {"t": traj.t, "q": traj.q, "qd": traj.qd, "qdd": traj.qdd}
+
+    with _timed(timings, "dynamics"):
+        report = check_torque(robot.model, robot.effort_limit, traj)
+    response.trajectory["tau"] = report.tau
+    response.feasibility = report.as_dict(robot.joint_names)
+    if request.dynamics.check_torque and not report.torque_ok:
+        t_bad, joint = report.first_violation
+        raise TorqueInfeasible(f"joint {robot.joint_names[joint]} exceeds its effort limit "
+                               f"({robot.effort_limit[joint]:g} N m) at t = {t_bad:.3f} s",
+                               field="dynamics.check_torque")
+
+    with _timed(timings, "tracking"):
+        tracking = simulate_tracking(robot.model, robot.effort_limit, traj, request.tracking)
+    response.tracking = tracking.as_dict()
+    response.status = Status.SUCCESS
+    response.message = (f"planned {len(result.path)} waypoints, trajectory {traj.duration:.3f} s, "
+                        f"peak torque ratio {float(np.max(report.peak_torque_ratio)):.2f}, "
+                        f"tracking max error {tracking.max_error:.2e} rad")
+
+
+def _resolve(world: World, value, name: str) -> np.ndarray:
+    """A configuration from a joint vector or a name the world defines."""
+    dof = world.robot.dof
+    if isinstance(value, str):
+        if value not in world.configurations:
+            known = ", ".join(sorted(world.configurations)) or "none"
+            raise InvalidRequest(f"{name}: world {world.name} has no configuration {value!r}; "
+                                 f"it defines: {known}", field=name)
+        return np.array(world.configurations[value], dtype=float)
+    q = np.asarray(value, dtype=float)
+    if q.shape != (dof,):
+        raise InvalidRequest(f"{name} has {q.size} joint values; world {world.name}'s robot has "
+                             f"{dof} joints ({', '.join(world.robot.joint_names)})", field=name)
+    return q
+
+
+def _require_valid(checker: CollisionChecker, q: np.ndarray, name: str, error) -> None:
+    out = checker.limit_violations(q)
+    if out:
+        robot = checker.robot
+        details = ", ".join(f"{j} = {q[robot.joint_names.index(j)]:.4f} not in "
+                            f"[{robot.lower[robot.joint_names.index(j)]:.4f}, "
+                            f"{robot.upper[robot.joint_names.index(j)]:.4f}]" for j in out)
+        raise error(f"{name} is outside joint limits: {details}", field=name)
+    for exact, what in ((True, "in collision"), (False, f"within the safety margin "
+                                                          f"({checker.margin} m) of a collision")):
+        contacts = checker.contacts(q, exact=exact)
+        if contacts:
+            pairs = "; ".join(f"{c.first} - {c.second}" for c in contacts)
+            raise error(f"{name} is {what}: {pairs}", field=name)

@@ -1,0 +1,128 @@
+"""The planning request: one type for the CLI, Zenoh and batch front ends.
+
+`parse_request` turns JSON bytes (or an already-decoded object) into a
+`PlanRequest`, raising `InvalidRequest` with the offending field named.
+`request_schema` exports the same definition as JSON Schema.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from dynamics.options import DynamicsOptions, TrackingOptions
+from planner.options import PlannerOptions
+from timing.options import TimingOptions
+from worlds.errors import InvalidRequest
+from worlds.options import from_json, json_schema
+
+MAX_REQUEST_BYTES = 1 << 20
+
+Configuration = tuple[float, ...] | str
+
+_BLOCKS = {"planner": PlannerOptions, "timing": TimingOptions, "dynamics": DynamicsOptions,
+           "tracking": TrackingOptions}
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """What to plan: a world, a start and a goal, and options per stage.
+
+    start, goal: joint vectors (rad) or names of configurations the world defines.
+    """
+
+    world: str
+    start: Configuration
+    goal: Configuration
+    id: str | None = None
+    planner: PlannerOptions = None
+    timing: TimingOptions = None
+    dynamics: DynamicsOptions = None
+    tracking: TrackingOptions = None
+
+    def __post_init__(self):
+        for name, cls in _BLOCKS.items():
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, cls())
+
+
+def parse_request(payload: bytes | str | dict) -> PlanRequest:
+    """Decode and validate a request; every error names its field."""
+    if isinstance(payload, (bytes, bytearray)):
+        if len(payload) > MAX_REQUEST_BYTES:
+            raise InvalidRequest(f"request is {len(payload)} bytes; the limit is "
+                                 f"{MAX_REQUEST_BYTES}", field="request")
+        try:
+            payload = payload.decode("utf-8")
+        except UnicodeDecodeError:
+            raise InvalidRequest("request is not UTF-8 text", field="request") from None
+    if isinstance(payload, str):
+        try:
+            payload = json.loads(payload)  # NaN/Infinity decode, then fail validation by field
+        except (json.JSONDecodeError, RecursionError) as e:
+            raise InvalidRequest(f"request is not valid JSON: {e}", field="request") from None
+    if not isinstance(payload, dict):
+        raise InvalidRequest("request must be a JSON object", field="request")
+    known = {"id", "world", "start", "goal", *_BLOCKS}
+    for key in payload:
+        if key not in known:
+            raise InvalidRequest(f"{key} is not a known request field; valid fields: "
+                                 f"{', '.join(sorted(known))}", field=str(key))
+    request_id = payload.get("id")
+    if request_id is not None and not isinstance(request_id, str):
+        raise InvalidRequest("id must be a string", field="id")
+    world = payload.get("world")
+    if not isinstance(world, str) or not world:
+        raise InvalidRequest("world is required: a built-in world name or a world file path",
+                             field="world")
+    blocks = {name: from_json(cls, payload.get(name), name) for name, cls in _BLOCKS.items()}
+    return PlanRequest(world=world, start=_configuration(payload, "start"),
+                       goal=_configuration(payload, "goal"), id=request_id, **blocks)
+
+
+def _configuration(payload: dict, name: str) -> Configuration:
+    value = payload.get(name)
+    if isinstance(value, str) and value:
+        return value
+    if not isinstance(value, list) or not value:
+        raise InvalidRequest(f"{name} is required: a list of joint positions in rad or the name "
+                             "of a configuration of the world", field=name)
+    for k, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InvalidRequest(f"{name}[{k}] must be a finite number, got {v!r}",
+                                 field=f"{name}[{k}]")
+    return tuple(float(v) for v in value)
+
+
+def request_id_of(payload: Any) -> str | None:
+    """Best-effort id of a request that failed to parse, so the error can echo it."""
+    if isinstance(payload, (bytes, bytearray, str)):
+        try:
+            payload = json.loads(payload)
+        except (ValueError, UnicodeDecodeError, RecursionError):
+            return None
+    if isinstance(payload, dict) and isinstance(payload.get("id"), str):
+        return payload["id"]
+    return None
+
+
+def request_schema() -> dict:
+    """JSON Schema of the request, generated from the option dataclasses."""
+    configuration = {"oneOf": [
+        {"type": "array", "items": {"type": "number"}, "minItems": 1,
+         "description": "joint positions, rad, in the robot's joint order"},
+        {"type": "string", "description": "name of a configuration the world defines"}]}
+    props = {
+        "id": {"type": "string", "description": "echoed back in the response"},
+        "world": {"type": "string", "description": "built-in world name or path to a world file"},
+        "start": {**configuration, "description": "start configuration"},
+        "goal": {**configuration, "description": "goal configuration"},
+    }
+    for name, cls in _BLOCKS.items():
+        props[name] = json_schema(cls)
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": "zenplan planning request", "type": "object",
+            "required": ["world", "start", "goal"], "properties": props,
+            "additionalProperties": False}

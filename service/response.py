@@ -1,0 +1,53 @@
+"""The planning response and its JSON form."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from worlds.errors import Status
+
+STAGES = ("load", "plan", "timing", "dynamics", "tracking")
+
+
+@dataclass
+class PlanResponse:
+    """Outcome of one request. Arrays are (N, dof) in rad, rad/s, rad/s^2, N m; times in s.
+
+    Stage results are filled in as far as the pipeline got.
+    """
+
+    status: Status
+    message: str = ""
+    id: str | None = None
+    field: str | None = None
+    seed: int | None = None
+    path: np.ndarray | None = None
+    trajectory: dict[str, np.ndarray] | None = None
+    feasibility: dict | None = None
+    tracking: dict | None = None
+    planner_stats: dict | None = None
+    timings_ms: dict[str, float] = dataclasses.field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status is Status.SUCCESS
+
+    def as_json(self) -> dict:
+        """Plain JSON-ready dict; keys with no value are left out, except the always-present ones."""
+        out = {"id": self.id, "status": self.status.value, "message": self.message}
+        optional = {
+            "field": self.field,
+            "seed": self.seed,
+            "path": None if self.path is None else self.path.tolist(),
+            "trajectory": None if self.trajectory is None else
+            {k: np.asarray(v).tolist() for k, v in self.trajectory.items()},
+            "feasibility": self.feasibility,
+            "tracking": self.tracking,
+            "planner_stats": self.planner_stats,
+        }
+        out.update({k: v for k, v in optional.items() if v is not None})
+        out["timings_ms"] = {k: round(v, 3) for k, v in self.timings_ms.items()}
+        return out

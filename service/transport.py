@@ -1,0 +1,25 @@
+"""Zenoh session configuration shared by the server, the client and the tests."""
+
+from __future__ import annotations
+
+import json
+
+import zenoh
+
+PLAN_KEY = "zenplan/plan"
+DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+
+
+def session_config(*, listen: list[str] | None = None, connect: list[str] | None = None,
+                   mode: str = "peer") -> zenoh.Config:
+    """A Zenoh config with explicit endpoints and multicast scouting off.
+
+    Peers find each other only through the endpoints given, which keeps tests and
+    demos on loopback and away from other sessions on the network.
+    """
+    config = zenoh.Config()
+    config.insert_json5("mode", json.dumps(mode))
+    config.insert_json5("scouting/multicast/enabled", "false")
+    config.insert_json5("listen/endpoints", json.dumps(list(listen or [])))
+    config.insert_json5("connect/endpoints", json.dumps(list(connect or [])))
+    return config

@@ -1,0 +1,62 @@
+import numpy as np
+import pytest
+
+from collision import CollisionChecker, Contact
+from dense_check import DenseChecker
+from worlds import load_world
+
+
+@pytest.fixture(scope="module")
+def world():
+    return load_world("planar2r_wall")
+
+
+@pytest.fixture(scope="module")
+def checker(world):
+    return CollisionChecker(world)
+
+
+def test_named_configurations(world, checker):
+    for name in ("start", "goal", "folded"):
+        assert checker.is_valid(world.configurations[name]), name
+
+
+def test_wall_blocks_the_straight_line(world, checker):
+    start, goal = world.configurations["start"], world.configurations["goal"]
+    assert not checker.check_edge(start, goal)
+    q = np.array([np.pi / 4, 0.0])
+    assert not checker.is_valid(q)
+    assert checker.contacts(q) == [Contact("link2", "wall")]
+    assert DenseChecker(world).in_collision(q)
+
+
+def test_joint_limits(world, checker):
+    q = np.array([0.0, 2.9])
+    assert not checker.is_valid(q)
+    assert checker.limit_violations(q) == ["joint2"]
+
+
+def test_edges_reported_free_are_free_everywhere(world, checker):
+    """Random edges near the wall: every edge the checker passes is free at 1e-4 rad steps."""
+    rng = np.random.default_rng(7)
+    dense = DenseChecker(world)
+    passed = 0
+    for _ in range(60):
+        qa = rng.uniform(world.robot.lower, world.robot.upper)
+        qb = qa + rng.uniform(-0.6, 0.6, size=2)
+        if not (checker.is_valid(qa) and checker.within_limits(qb)):
+            continue
+        if checker.check_edge(qa, qb):
+            passed += 1
+            assert not dense.path_collides(np.vstack([qa, qb]), 1e-3), (qa, qb)
+    assert passed > 10
+
+
+def test_edge_state_spacing_bounds_the_sweep(world, checker):
+    """Consecutive checked states move no robot point more than 2 * margin."""
+    qa, qb = np.array([0.0, 0.0]), np.array([1.0, -1.0])
+    states = checker.edge_states(qa, qb)
+    # the tip of the stretched arm is the farthest point: 2 m from joint 1, 1 m from joint 2
+    step = np.abs(np.diff(states, axis=0)).max(axis=0)
+    assert step @ np.array([2.0, 1.0]) <= 2 * checker.margin + 1e-12
+    assert np.abs(np.diff(states, axis=0)).max() <= checker.resolution + 1e-12

@@ -1,0 +1,94 @@
+import json
+
+import numpy as np
+import pytest
+
+from service.pipeline import run
+from service.request import MAX_REQUEST_BYTES, request_schema
+from worlds.errors import Status
+
+BASE = {"world": "planar2r_wall", "start": "start", "goal": "goal"}
+
+
+def test_success_has_every_part():
+    response = run({**BASE, "id": "ok-1"})
+    assert response.status is Status.SUCCESS, response.message
+    out = response.as_json()
+    assert out["id"] == "ok-1"
+    traj = out["trajectory"]
+    n = len(traj["t"])
+    for key in ("q", "qd", "qdd", "tau"):
+        assert np.asarray(traj[key]).shape == (n, 2)
+    assert np.allclose(np.diff(traj["t"])[:-1], 0.01)
+    assert out["feasibility"]["torque_ok"] is True
+    assert len(out["feasibility"]["peak_torque_ratio"]) == 2
+    assert out["tracking"]["max_error"] < 1e-3
+    assert set(out["timings_ms"]) == {"load", "plan", "timing", "dynamics", "tracking", "total"}
+    json.dumps(out)  # plain JSON
+
+
+@pytest.mark.parametrize("payload, status, field", [
+    (b"{not json", Status.INVALID_REQUEST, "request"),
+    (b"[1, 2]", Status.INVALID_REQUEST, "request"),
+    (b'{"world": "planar2r_wall", "start": [0, NaN], "goal": "goal"}', Status.INVALID_REQUEST,
+     "start[1]"),
+    (b'{"world": "planar2r_wall", "start": "start", "goal": "goal", "planner": {"time_limit": '
+     b'Infinity}}', Status.INVALID_REQUEST, "planner.time_limit"),
+    ({**BASE, "start": [0.0, 0.0, 0.0]}, Status.INVALID_REQUEST, "start"),
+    ({**BASE, "goal": [0.1]}, Status.INVALID_REQUEST, "goal"),
+    ({**BASE, "start": [0.0, "x"]}, Status.INVALID_REQUEST, "start[1]"),
+    ({**BASE, "start": "nowhere"}, Status.INVALID_REQUEST, "start"),
+    ({**BASE, "world": "atlantis"}, Status.UNKNOWN_WORLD, "world"),
+    ({**BASE, "start": [0.7854, 0.0]}, Status.INVALID_START, "start"),
+    ({**BASE, "goal": [0.7854, 0.0]}, Status.INVALID_GOAL, "goal"),
+    ({**BASE, "goal": [0.0, 3.0]}, Status.INVALID_GOAL, "goal"),
+    ({**BASE, "planner": {"type": "nope"}}, Status.INVALID_REQUEST, "planner.type"),
+    ({**BASE, "planner": {"time_limit": "5"}}, Status.INVALID_REQUEST, "planner.time_limit"),
+    ({**BASE, "timing": {"dt": 0}}, Status.INVALID_REQUEST, "timing.dt"),
+    ({**BASE, "tracking": {"speed": 1}}, Status.INVALID_REQUEST, "tracking.speed"),
+    ({**BASE, "colour": "red"}, Status.INVALID_REQUEST, "colour"),
+    (b" " * (MAX_REQUEST_BYTES + 1), Status.INVALID_REQUEST, "request"),
+])
+def test_bad_requests_get_a_status_and_the_field(payload, status, field):
+    response = run(payload)
+    assert response.status is status, response.message
+    assert response.field == field
+    assert field.split("[")[0].split(".")[-1] in response.message
+
+
+def test_start_in_collision_names_the_pair():
+    response = run({**BASE, "start": [0.7854, 0.0]})
+    assert response.status is Status.INVALID_START
+    assert "link2 - wall" in response.message
+
+
+def test_goal_out_of_limits_names_the_joint():
+    response = run({**BASE, "goal": [0.0, 3.0]})
+    assert "joint2" in response.message
+
+
+def test_id_is_echoed_on_errors():
+    assert run({**BASE, "id": "e-1", "world": "atlantis"}).id == "e-1"
+
+
+def test_torque_infeasible():
+    """A trajectory too fast for the motors is TORQUE_INFEASIBLE, with the joint and time."""
+    from dynamics import check_torque
+    from timing import Trajectory
+    from worlds import load_world
+
+    robot = load_world("planar2r_wall").robot
+    t = np.linspace(0, 1, 101)
+    q = np.column_stack([np.sin(8 * t), 0 * t])
+    qd = np.column_stack([8 * np.cos(8 * t), 0 * t])
+    qdd = np.column_stack([-64 * np.sin(8 * t), 0 * t])
+    report = check_torque(robot.model, robot.effort_limit, Trajectory(t, q, qd, qdd))
+    assert not report.torque_ok and report.first_violation[1] == 0
+
+
+def test_schema_lists_every_block():
+    schema = request_schema()
+    assert schema["required"] == ["world", "start", "goal"]
+    for block in ("planner", "timing", "dynamics", "tracking"):
+        assert schema["properties"][block]["additionalProperties"] is False
+    assert schema["properties"]["planner"]["properties"]["time_limit"]["default"] == 5.0

@@ -1,0 +1,83 @@
+import shutil
+
+import numpy as np
+import pytest
+
+from worlds import builtin_worlds, load_world
+from worlds.errors import UnknownWorld, WorldFileError
+from worlds.loader import DATA_DIR
+
+
+def test_builtin_worlds_load():
+    assert {"planar2r_wall", "arm7_table"} <= set(builtin_worlds())
+    for name in builtin_worlds():
+        world = load_world(name)
+        robot = world.robot
+        assert robot.dof == len(robot.joint_names) == robot.model.nq
+        for q in world.configurations.values():
+            assert q.shape == (robot.dof,)
+            assert np.all(q >= robot.lower) and np.all(q <= robot.upper)
+
+
+def test_planar2r_matches_the_notes_conventions():
+    robot = load_world("planar2r_wall").robot
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    q = np.array([0.4, -0.9])
+    pin.framesForwardKinematics(robot.model, data, q)
+    tip = data.oMf[robot.model.getFrameId("tip")].translation
+    # q1 from the horizontal, q2 relative to link 1, vertical x-z plane
+    expected = [np.cos(0.4) + np.cos(0.4 - 0.9), 0.0, np.sin(0.4) + np.sin(0.4 - 0.9)]
+    np.testing.assert_allclose(tip, expected, atol=1e-12)
+    np.testing.assert_allclose(robot.effort_limit, [80.0, 40.0])
+
+
+def test_unknown_world_lists_builtins():
+    with pytest.raises(UnknownWorld, match="planar2r_wall"):
+        load_world("no_such_world")
+
+
+def _write_world(tmp_path, text):
+    shutil.copy(DATA_DIR / "planar2r.urdf", tmp_path / "planar2r.urdf")
+    path = tmp_path / "w.toml"
+    path.write_text(text)
+    return str(path)
+
+
+GOOD = """
+[robot]
+urdf = "planar2r.urdf"
+acceleration_limits = [5.0, 5.0]
+[[obstacles]]
+name = "ball"
+type = "sphere"
+radius = 0.1
+xyz = [1.5, 0.0, 1.0]
+[configurations]
+home = [0.0, 0.0]
+"""
+
+
+def test_world_file_from_path(tmp_path):
+    world = load_world(_write_world(tmp_path, GOOD))
+    assert world.obstacles[0].name == "ball"
+    np.testing.assert_allclose(world.obstacles[0].pose[:3, 3], [1.5, 0, 1])
+
+
+@pytest.mark.parametrize("bad, needle", [
+    (GOOD.replace('radius = 0.1', 'radius = "big"'), "obstacles[0].radius"),
+    (GOOD.replace('type = "sphere"', 'type = "blob"'), "obstacles[0].type"),
+    ("colour = 3\n" + GOOD, "unknown key colour"),
+    (GOOD.replace("[robot]", "[robot]\nbase = 1"), "unknown key robot.base"),
+    (GOOD.replace("home = [0.0, 0.0]", "home = [0.0]"), "configurations.home"),
+    (GOOD.replace('urdf = "planar2r.urdf"', 'urdf = "missing.urdf"'), "missing.urdf"),
+    (GOOD.replace("[robot]", "[robot\n"), "cannot read world file"),
+    (GOOD.replace("xyz = [1.5, 0.0, 1.0]", "xyz = [1.5, nan, 1.0]"), "obstacles[0].xyz"),
+])
+def test_bad_world_files_name_file_and_key(tmp_path, bad, needle):
+    path = _write_world(tmp_path, bad)
+    with pytest.raises(WorldFileError) as err:
+        load_world(path)
+    assert needle in err.value.message
+    assert "w.toml" in err.value.message or "missing.urdf" in err.value.message
