@@ -19,7 +19,8 @@ class PlannerOptions:
     seed: int | None = option(1, "seed of OMPL's random number generator; null draws one "
                                  "(reported in the response)", minimum=1, maximum=2**31 - 1)
     simplify: bool = option(True, "shorten the path with OMPL's path simplifier")
-    resolution: float = option(0.01, "largest joint step between checked states of an edge",
+    resolution: float = option(0.05, "largest joint step between the states an edge check "
+                                     "starts from (edges are certified in between)",
                                minimum=1e-4, maximum=0.5, unit="rad")
 
     def __post_init__(self):

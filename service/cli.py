@@ -52,7 +52,8 @@ def _build_request(args) -> bytes | dict:
         except OSError as e:
             raise UsageError(f"cannot read {args.request}: {e}") from None
         overrides = any(v is not None for v in (args.world, args.start, args.goal, args.planner,
-                                                 args.seed, args.time_limit, args.timing))
+                                                 args.seed, args.time_limit, args.timing, args.urdf,
+                                                 args.moveit_request))
         if not overrides:
             return text.encode()
         try:
@@ -62,12 +63,17 @@ def _build_request(args) -> bytes | dict:
         if not isinstance(request, dict):
             return text.encode()
     else:
-        if not (args.world and args.start and args.goal):
-            raise UsageError("give REQUEST.json, or --world, --start and --goal")
+        if not ((args.world or args.urdf) and ((args.start and args.goal) or args.moveit_request)):
+            raise UsageError("give REQUEST.json, or --world (or --urdf ...) with --start and --goal "
+                             "(or --moveit-request)")
         request = {}
-    for key in ("world",):
-        if getattr(args, key) is not None:
-            request[key] = getattr(args, key)
+    if args.world is not None:
+        request["world"] = args.world
+    if args.urdf is not None:
+        request["world"] = {k: v for k, v in (("urdf", args.urdf), ("srdf", args.srdf),
+                                               ("moveit_scene", args.moveit_scene)) if v}
+    if args.moveit_request is not None:
+        request["moveit_request"] = args.moveit_request
     for key in ("start", "goal"):
         if getattr(args, key) is not None:
             request[key] = _configuration(getattr(args, key))
@@ -120,6 +126,25 @@ def cmd_plan(args) -> int:
     return _print_response(response, args.json)
 
 
+def cmd_check(args) -> int:
+    from service.check import check, summary
+    from service.problems import iter_problems
+    from worlds.errors import ZenplanError
+
+    try:
+        problems = list(iter_problems(args.problems, urdf=args.urdf, srdf=args.srdf))
+    except ZenplanError as e:
+        raise UsageError(e.message) from None
+    failures = 0
+    for problem in problems:
+        result = check(problem)
+        failures += result["status"] != "SUCCESS"
+        print(json.dumps(result) if args.json else summary(result), flush=True)
+    if not args.json:
+        print(f"{len(problems) - failures} of {len(problems)} problems have a valid start and goal")
+    return 0 if failures == 0 else 1
+
+
 def cmd_request(args) -> int:
     from service.client import ServiceError, request
 
@@ -162,6 +187,11 @@ def cmd_schema(args) -> int:
     return 0
 
 
+def _world_file_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--urdf", help="robot URDF, for worlds given as files")
+    p.add_argument("--srdf", help="robot SRDF (disabled collision pairs, groups)")
+
+
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="zenplan", description=__doc__.splitlines()[0])
     sub = top.add_subparsers(dest="command", required=True)
@@ -175,8 +205,19 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="planner.seed")
     p.add_argument("--time-limit", type=float, help="planner.time_limit, s")
     p.add_argument("--timing", help="timing.method")
+    _world_file_flags(p)
+    p.add_argument("--moveit-scene", help="MoveIt planning scene YAML (with --urdf)")
+    p.add_argument("--moveit-request", help="MoveIt MotionPlanRequest YAML: start, goal, group")
     p.add_argument("--json", action="store_true", help="print the full response as JSON")
     p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("check", help="say whether problems' start and goal states are valid, "
+                                     "and why not")
+    p.add_argument("problems", nargs="+", help="request JSON, JSONL of requests, or folders of "
+                                              "MoveIt sceneNNNN.yaml/requestNNNN.yaml pairs")
+    _world_file_flags(p)
+    p.add_argument("--json", action="store_true", help="one JSON result per line")
+    p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("serve", help="serve planning requests over Zenoh")
     p.add_argument("--listen", action="append", help=f"endpoint to listen on "

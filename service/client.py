@@ -18,8 +18,9 @@ class ServiceError(Exception):
 
 
 def request(payload: bytes, *, connect: list[str], timeout: float = 60.0,
-            session: zenoh.Session | None = None) -> bytes:
-    """Query `zenplan/plan` with `payload` as is; return the server's JSON reply bytes.
+            session: zenoh.Session | None = None, key: str = PLAN_KEY) -> bytes:
+    """Query `key` (default `zenplan/plan`) with `payload` as is; return the server's JSON
+    reply bytes.
 
     timeout: s to wait for the answer (planning included).
     """
@@ -29,7 +30,7 @@ def request(payload: bytes, *, connect: list[str], timeout: float = 60.0,
     try:
         # a fresh session may not have learnt the server's queryable yet: retry briefly
         for attempt in range(DISCOVERY_ATTEMPTS):
-            replies = list(session.get(PLAN_KEY, payload=payload, timeout=timeout))
+            replies = list(session.get(key, payload=payload, timeout=timeout))
             if replies:
                 break
             time.sleep(0.1)
@@ -37,7 +38,7 @@ def request(payload: bytes, *, connect: list[str], timeout: float = 60.0,
         if own:
             session.close()
     if not replies:
-        raise ServiceError(f"no zenplan server answered on {PLAN_KEY} via {', '.join(connect)}")
+        raise ServiceError(f"no zenplan server answered on {key} via {', '.join(connect)}")
     reply = replies[0]
     if reply.ok is not None:
         return reply.ok.payload.to_bytes()

@@ -8,16 +8,18 @@ from __future__ import annotations
 import logging
 import time
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
 from collision import CollisionChecker
 from dynamics import check_torque, simulate_tracking
 from planner import plan
-from service.request import PlanRequest, parse_request, request_id_of
+from service.request import PlanRequest, WorldSpec, parse_request, request_id_of
 from service.response import PlanResponse
 from timing import time_parameterize
 from worlds import World, load_world
+from worlds.moveit import load_moveit_request, moveit_world
 from worlds.errors import (InvalidGoal, InvalidRequest, InvalidStart, Status, TorqueInfeasible,
                            ZenplanError)
 
@@ -25,7 +27,7 @@ log = logging.getLogger("zenplan")
 
 
 @lru_cache(maxsize=16)
-def _checker(world: World, resolution: float) -> CollisionChecker:
+def checker_for(world: World, resolution: float) -> CollisionChecker:
     """One checker per (world, resolution) in this process; not shared across threads."""
     return CollisionChecker(world, resolution=resolution)
 
@@ -65,10 +67,8 @@ def _timed(timings: dict, stage: str):
 
 def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> None:
     with _timed(timings, "load"):
-        world = load_world(request.world)
-        checker = _checker(world, request.planner.resolution)
-        start = _resolve(world, request.start, "start")
-        goal = _resolve(world, request.goal, "goal")
+        world, start, goal = load_problem(request)
+        checker = checker_for(world, request.planner.resolution)
         _require_valid(checker, start, "start", InvalidStart)
         _require_valid(checker, goal, "goal", InvalidGoal)
     robot = world.robot
@@ -104,9 +104,38 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
                         f"tracking max error {tracking.max_error:.2e} rad")
 
 
+def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray]:
+    """The world and the start and goal configurations (rad) a request names."""
+    problem = None
+    if request.moveit_request is not None:
+        problem = load_moveit_request(Path(request.moveit_request))
+    spec = request.world
+    if isinstance(spec, WorldSpec):
+        group = spec.group or (problem.group if problem else None)
+        values = problem.start if problem else (request.start if isinstance(request.start, dict) else None)
+        world = _moveit_world(spec.urdf, spec.srdf, spec.moveit_scene, group,
+                              tuple(sorted((values or {}).items())))
+    else:
+        world = load_world(spec)
+    start = request.start if request.start is not None else problem.start
+    goal = request.goal if request.goal is not None else problem.goal
+    return world, _resolve(world, start, "start"), _resolve(world, goal, "goal")
+
+
+@lru_cache(maxsize=64)
+def _moveit_world(urdf, srdf, scene, group, joint_values: tuple) -> World:
+    return moveit_world(Path(urdf), Path(srdf) if srdf else None, Path(scene) if scene else None,
+                        group=group, joint_values=dict(joint_values))
+
+
 def _resolve(world: World, value, name: str) -> np.ndarray:
-    """A configuration from a joint vector or a name the world defines."""
+    """A configuration from a joint vector, a {joint: value} map or a name the world defines."""
     dof = world.robot.dof
+    if isinstance(value, dict):
+        missing = [j for j in world.robot.joint_names if j not in value]
+        if missing:
+            raise InvalidRequest(f"{name} has no value for joints {', '.join(missing)}", field=name)
+        return np.array([value[j] for j in world.robot.joint_names], dtype=float)
     if isinstance(value, str):
         if value not in world.configurations:
             known = ", ".join(sorted(world.configurations)) or "none"
@@ -128,9 +157,7 @@ def _require_valid(checker: CollisionChecker, q: np.ndarray, name: str, error) -
                             f"[{robot.lower[robot.joint_names.index(j)]:.4f}, "
                             f"{robot.upper[robot.joint_names.index(j)]:.4f}]" for j in out)
         raise error(f"{name} is outside joint limits: {details}", field=name)
-    for exact, what in ((True, "in collision"), (False, f"within the safety margin "
-                                                          f"({checker.margin} m) of a collision")):
-        contacts = checker.contacts(q, exact=exact)
-        if contacts:
-            pairs = "; ".join(f"{c.first} - {c.second}" for c in contacts)
-            raise error(f"{name} is {what}: {pairs}", field=name)
+    contacts = checker.contacts(q)
+    if contacts:
+        pairs = "; ".join(f"{c.first} - {c.second}" for c in contacts)
+        raise error(f"{name} is in collision: {pairs}", field=name)

@@ -20,7 +20,18 @@ from worlds.options import from_json, json_schema
 
 MAX_REQUEST_BYTES = 1 << 20
 
-Configuration = tuple[float, ...] | str
+Configuration = tuple[float, ...] | str | dict[str, float]
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """A world assembled from files: a URDF, an optional SRDF and MoveIt planning scene,
+    and the SRDF planning group (default: every actuated joint)."""
+
+    urdf: str
+    srdf: str | None = None
+    moveit_scene: str | None = None
+    group: str | None = None
 
 _BLOCKS = {"planner": PlannerOptions, "timing": TimingOptions, "dynamics": DynamicsOptions,
            "tracking": TrackingOptions}
@@ -30,13 +41,16 @@ _BLOCKS = {"planner": PlannerOptions, "timing": TimingOptions, "dynamics": Dynam
 class PlanRequest:
     """What to plan: a world, a start and a goal, and options per stage.
 
-    start, goal: joint vectors (rad) or names of configurations the world defines.
+    world: built-in name, world file path, or a WorldSpec. start, goal: joint vectors (rad),
+    names of configurations the world defines, or {joint name: value} maps; both may
+    come from `moveit_request` (a MotionPlanRequest YAML path) instead.
     """
 
-    world: str
-    start: Configuration
-    goal: Configuration
+    world: str | WorldSpec
+    start: Configuration | None
+    goal: Configuration | None
     id: str | None = None
+    moveit_request: str | None = None
     planner: PlannerOptions = None
     timing: TimingOptions = None
     dynamics: DynamicsOptions = None
@@ -65,7 +79,7 @@ def parse_request(payload: bytes | str | dict) -> PlanRequest:
             raise InvalidRequest(f"request is not valid JSON: {e}", field="request") from None
     if not isinstance(payload, dict):
         raise InvalidRequest("request must be a JSON object", field="request")
-    known = {"id", "world", "start", "goal", *_BLOCKS}
+    known = {"id", "world", "start", "goal", "moveit_request", *_BLOCKS}
     for key in payload:
         if key not in known:
             raise InvalidRequest(f"{key} is not a known request field; valid fields: "
@@ -73,22 +87,52 @@ def parse_request(payload: bytes | str | dict) -> PlanRequest:
     request_id = payload.get("id")
     if request_id is not None and not isinstance(request_id, str):
         raise InvalidRequest("id must be a string", field="id")
-    world = payload.get("world")
-    if not isinstance(world, str) or not world:
-        raise InvalidRequest("world is required: a built-in world name or a world file path",
-                             field="world")
+    world = _world(payload.get("world"))
+    moveit_request = payload.get("moveit_request")
+    if moveit_request is not None and (not isinstance(moveit_request, str) or not moveit_request):
+        raise InvalidRequest("moveit_request must be a path to a MoveIt MotionPlanRequest YAML",
+                             field="moveit_request")
     blocks = {name: from_json(cls, payload.get(name), name) for name, cls in _BLOCKS.items()}
-    return PlanRequest(world=world, start=_configuration(payload, "start"),
-                       goal=_configuration(payload, "goal"), id=request_id, **blocks)
+    optional = moveit_request is not None
+    return PlanRequest(world=world, start=_configuration(payload, "start", optional),
+                       goal=_configuration(payload, "goal", optional), id=request_id,
+                       moveit_request=moveit_request, **blocks)
 
 
-def _configuration(payload: dict, name: str) -> Configuration:
-    value = payload.get(name)
+def _world(value) -> str | WorldSpec:
     if isinstance(value, str) and value:
         return value
+    if isinstance(value, dict):
+        known = {"urdf", "srdf", "moveit_scene", "group"}
+        for key, v in value.items():
+            if key not in known:
+                raise InvalidRequest(f"world.{key} is not a known field; valid fields: "
+                                     f"{', '.join(sorted(known))}", field=f"world.{key}")
+            if not isinstance(v, str) or not v:
+                raise InvalidRequest(f"world.{key} must be a non-empty string", field=f"world.{key}")
+        if "urdf" not in value:
+            raise InvalidRequest("world.urdf is required when world is an object", field="world.urdf")
+        return WorldSpec(**value)
+    raise InvalidRequest("world is required: a built-in world name, a world file path, or "
+                         "{urdf, srdf, moveit_scene, group}", field="world")
+
+
+def _configuration(payload: dict, name: str, optional: bool = False) -> Configuration | None:
+    value = payload.get(name)
+    if value is None and optional:
+        return None
+    if isinstance(value, str) and value:
+        return value
+    if isinstance(value, dict) and value:
+        for joint, v in value.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InvalidRequest(f"{name}.{joint} must be a finite number, got {v!r}",
+                                     field=f"{name}.{joint}")
+        return {str(k): float(v) for k, v in value.items()}
     if not isinstance(value, list) or not value:
-        raise InvalidRequest(f"{name} is required: a list of joint positions in rad or the name "
-                             "of a configuration of the world", field=name)
+        raise InvalidRequest(f"{name} is required: a list of joint positions in rad, a "
+                             "{joint: value} object, or the name of a configuration of the world",
+                             field=name)
     for k, v in enumerate(value):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise InvalidRequest(f"{name}[{k}] must be a finite number, got {v!r}",
@@ -113,10 +157,23 @@ def request_schema() -> dict:
     configuration = {"oneOf": [
         {"type": "array", "items": {"type": "number"}, "minItems": 1,
          "description": "joint positions, rad, in the robot's joint order"},
+        {"type": "object", "additionalProperties": {"type": "number"},
+         "description": "joint positions by joint name, rad"},
         {"type": "string", "description": "name of a configuration the world defines"}]}
+    world_files = {"type": "object", "required": ["urdf"], "additionalProperties": False,
+                   "properties": {
+                       "urdf": {"type": "string", "description": "robot URDF path"},
+                       "srdf": {"type": "string", "description": "SRDF path (disabled collision "
+                                                                 "pairs, groups)"},
+                       "moveit_scene": {"type": "string", "description": "MoveIt planning scene "
+                                                                         "YAML path"},
+                       "group": {"type": "string", "description": "SRDF planning group"}}}
     props = {
         "id": {"type": "string", "description": "echoed back in the response"},
-        "world": {"type": "string", "description": "built-in world name or path to a world file"},
+        "world": {"oneOf": [{"type": "string", "description": "built-in world name or path to a "
+                                                              "world file"}, world_files]},
+        "moveit_request": {"type": "string", "description": "MoveIt MotionPlanRequest YAML path: "
+                                                            "start, goal, group and time limit"},
         "start": {**configuration, "description": "start configuration"},
         "goal": {**configuration, "description": "goal configuration"},
     }
@@ -124,5 +181,6 @@ def request_schema() -> dict:
         props[name] = json_schema(cls)
     return {"$schema": "https://json-schema.org/draft/2020-12/schema",
             "title": "zenplan planning request", "type": "object",
-            "required": ["world", "start", "goal"], "properties": props,
+            "required": ["world"], "properties": props,
+            "anyOf": [{"required": ["start", "goal"]}, {"required": ["moveit_request"]}],
             "additionalProperties": False}

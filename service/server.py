@@ -1,4 +1,5 @@
-"""The Zenoh planning service: a queryable on `zenplan/plan` answering with the pipeline.
+"""The Zenoh planning service: queryables on `zenplan/plan` (the pipeline) and `zenplan/check`
+(start/goal validity).
 
 The Zenoh callback only enqueues the query; a worker thread runs the pipeline
 and replies, so the callback never blocks on planning.
@@ -14,8 +15,9 @@ import threading
 import zenoh
 
 from service import pipeline
+from service.check import check
 from service.response import PlanResponse
-from service.transport import PLAN_KEY, session_config
+from service.transport import CHECK_KEY, PLAN_KEY, session_config
 from worlds.errors import Status
 
 log = logging.getLogger("zenplan.server")
@@ -32,31 +34,36 @@ class PlanningServer:
         self._queries: queue.Queue = queue.Queue()
         self._worker = threading.Thread(target=self._serve, name="zenplan-worker", daemon=True)
         self._worker.start()
-        self._queryable = self._session.declare_queryable(PLAN_KEY, self._queries.put)
+        self._queryables = [
+            self._session.declare_queryable(PLAN_KEY, lambda q: self._queries.put(("plan", q))),
+            self._session.declare_queryable(CHECK_KEY, lambda q: self._queries.put(("check", q))),
+        ]
 
     def _serve(self) -> None:
         while True:
-            query = self._queries.get()
-            if query is None:
+            item = self._queries.get()
+            if item is None:
                 return
+            kind, query = item
             with query:
                 try:
                     payload = query.payload.to_bytes() if query.payload is not None else b""
-                    response = pipeline.run(payload)
+                    answer = pipeline.run(payload).as_json() if kind == "plan" else check(payload)
                 except Exception as e:  # noqa: BLE001 - a query must always get an answer
                     log.exception("failed to run a query")
-                    response = PlanResponse(status=Status.INTERNAL_ERROR, message=f"internal error: {e}")
-                body = json.dumps(response.as_json()).encode()
+                    answer = PlanResponse(status=Status.INTERNAL_ERROR,
+                                          message=f"internal error: {e}").as_json()
                 try:
-                    query.reply(query.key_expr, body)
+                    query.reply(query.key_expr, json.dumps(answer).encode())
                 except zenoh.ZError:
                     log.warning("could not reply to a query (client gone?)")
-                log.info(json.dumps({"id": response.id, "status": response.status.value,
-                                     "timings_ms": response.as_json()["timings_ms"]}))
+                log.info(json.dumps({"key": kind, "id": answer.get("id"), "status": answer["status"],
+                                     "timings_ms": answer.get("timings_ms")}))
 
     def close(self) -> None:
         """Stop accepting queries, finish the one in flight, close the session."""
-        self._queryable.undeclare()
+        for queryable in self._queryables:
+            queryable.undeclare()
         self._queries.put(None)
         self._worker.join(timeout=60)
         self._session.close()

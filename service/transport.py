@@ -7,6 +7,7 @@ import json
 import zenoh
 
 PLAN_KEY = "zenplan/plan"
+CHECK_KEY = "zenplan/check"
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 
 

@@ -9,12 +9,20 @@ import pinocchio as pin
 
 
 def _geometry(shape):
+    if shape.kind == "mesh":
+        bvh = fcl.BVHModel()
+        bvh.beginModel(len(shape.vertices), len(shape.faces))
+        bvh.addSubModel(np.asarray(shape.vertices, dtype=float), np.asarray(shape.faces))
+        bvh.endModel()
+        return bvh
     if shape.kind == "box":
         return fcl.Box(*shape.size)
     if shape.kind == "sphere":
         return fcl.Sphere(shape.radius)
     if shape.kind == "cylinder":
         return fcl.Cylinder(shape.radius, shape.length)
+    if shape.kind == "cone":
+        return fcl.Cone(shape.radius, shape.length)
     return fcl.Capsule(shape.radius, shape.length)
 
 
@@ -30,17 +38,27 @@ class DenseChecker:
         self.obstacles = [fcl.CollisionObject(_geometry(o.shape),
                                               fcl.Transform(o.pose[:3, :3], o.pose[:3, 3]))
                           for o in world.obstacles]
-        ignored = world.robot.adjacent_links | world.allowed_collisions
+        ignored = world.robot.disabled_pairs | world.allowed_collisions
         n = len(self.links)
         self.pairs = [(i, j) for i in range(n) for j in range(i + 1, n)
                       if self.links[i] != self.links[j]
                       and frozenset((self.links[i], self.links[j])) not in ignored]
 
-    def in_collision(self, q) -> bool:
+    def world_contact(self, q) -> bool:
+        """True if some link touches an obstacle (self collision not considered)."""
+        self._place(q)
+        req = fcl.CollisionRequest()
+        return any(fcl.collide(obj, obstacle, req, fcl.CollisionResult())
+                   for obj in self.objects for obstacle in self.obstacles)
+
+    def _place(self, q) -> None:
         pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
         for obj, fid, local in zip(self.objects, self.frames, self.local):
             T = self.data.oMf[fid].homogeneous @ local
             obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+
+    def in_collision(self, q) -> bool:
+        self._place(q)
         req = fcl.CollisionRequest()
         for obj in self.objects:
             for obstacle in self.obstacles:

@@ -50,13 +50,3 @@ def test_edges_reported_free_are_free_everywhere(world, checker):
             passed += 1
             assert not dense.path_collides(np.vstack([qa, qb]), 1e-3), (qa, qb)
     assert passed > 10
-
-
-def test_edge_state_spacing_bounds_the_sweep(world, checker):
-    """Consecutive checked states move no robot point more than 2 * margin."""
-    qa, qb = np.array([0.0, 0.0]), np.array([1.0, -1.0])
-    states = checker.edge_states(qa, qb)
-    # the tip of the stretched arm is the farthest point: 2 m from joint 1, 1 m from joint 2
-    step = np.abs(np.diff(states, axis=0)).max(axis=0)
-    assert step @ np.array([2.0, 1.0]) <= 2 * checker.margin + 1e-12
-    assert np.abs(np.diff(states, axis=0)).max() <= checker.resolution + 1e-12

@@ -88,7 +88,8 @@ def test_torque_infeasible():
 
 def test_schema_lists_every_block():
     schema = request_schema()
-    assert schema["required"] == ["world", "start", "goal"]
+    assert schema["required"] == ["world"]
+    assert {"required": ["start", "goal"]} in schema["anyOf"]
     for block in ("planner", "timing", "dynamics", "tracking"):
         assert schema["properties"][block]["additionalProperties"] is False
     assert schema["properties"]["planner"]["properties"]["time_limit"]["default"] == 5.0

@@ -80,3 +80,14 @@ def test_cli_exit_codes(endpoint, tmp_path):
     assert zenplan("plan", "--bogus-flag").returncode == 2
     schema = zenplan("schema")
     assert schema.returncode == 0 and json.loads(schema.stdout)["title"]
+
+
+def test_check_over_zenoh(endpoint):
+    from service.transport import CHECK_KEY
+
+    ok = json.loads(request(json.dumps(REQUEST).encode(), connect=[endpoint], key=CHECK_KEY))
+    assert ok["status"] == "SUCCESS" and ok["start"]["valid"] and ok["start"]["clearance"] > 0
+    bad = json.loads(request(json.dumps({**REQUEST, "start": [0.7854, 0.0]}).encode(),
+                             connect=[endpoint], key=CHECK_KEY))
+    assert bad["status"] == "INVALID_START"
+    assert bad["start"]["contacts"] == [["link2", "wall"]]

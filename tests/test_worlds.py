@@ -68,8 +68,8 @@ def test_world_file_from_path(tmp_path):
 @pytest.mark.parametrize("bad, needle", [
     (GOOD.replace('radius = 0.1', 'radius = "big"'), "obstacles[0].radius"),
     (GOOD.replace('type = "sphere"', 'type = "blob"'), "obstacles[0].type"),
-    ("colour = 3\n" + GOOD, "unknown key colour"),
-    (GOOD.replace("[robot]", "[robot]\nbase = 1"), "unknown key robot.base"),
+    ("colour = 3\n" + GOOD, "colour: unknown key"),
+    (GOOD.replace("[robot]", "[robot]\nbase = 1"), "robot.base: unknown key"),
     (GOOD.replace("home = [0.0, 0.0]", "home = [0.0]"), "configurations.home"),
     (GOOD.replace('urdf = "planar2r.urdf"', 'urdf = "missing.urdf"'), "missing.urdf"),
     (GOOD.replace("[robot]", "[robot\n"), "cannot read world file"),

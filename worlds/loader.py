@@ -1,13 +1,13 @@
 """World files (TOML) and the built-in worlds.
 
-A world file names a robot URDF with its base pose and acceleration limits,
-obstacles with poses, named configurations and extra allowed collision pairs.
+A world file names a robot URDF (optional SRDF and planning group) with its base
+pose and acceleration limits, obstacles of any shape with poses, attached
+objects, named configurations, extra allowed collision pairs and a padding.
 See README "World files" for the format.
 """
 
 from __future__ import annotations
 
-import math
 import tomllib
 from functools import lru_cache
 from pathlib import Path
@@ -16,14 +16,19 @@ from types import MappingProxyType
 import numpy as np
 
 from worlds.errors import UnknownWorld, WorldFileError
-from worlds.model import SHAPE_KINDS, Placed, Shape, World
-from worlds.urdf import load_robot, pose_matrix
+from worlds.geometry import SHAPE_KEYS, number, pose_from, shape_from, vector
+from worlds.model import Attachment, Placed, World
+from worlds.srdf import load_srdf
+from worlds.urdf import load_robot
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 
-_TOP_KEYS = {"name", "description", "robot", "obstacles", "configurations"}
-_ROBOT_KEYS = {"urdf", "base_xyz", "base_rpy", "acceleration_limits", "allowed_collisions"}
-_OBSTACLE_KEYS = {"name", "type", "size", "radius", "length", "xyz", "rpy"}
+_TOP_KEYS = {"name", "description", "robot", "obstacles", "attached", "configurations", "padding"}
+_ROBOT_KEYS = {"urdf", "srdf", "group", "base_xyz", "base_rpy", "base_quat_xyzw",
+               "acceleration_limits", "allowed_collisions", "convex_meshes"}
+_POSE_KEYS = {"xyz", "rpy", "quat_xyzw"}
+_OBSTACLE_KEYS = {"name", *SHAPE_KEYS, *_POSE_KEYS}
+_ATTACHED_KEYS = {"name", "link", "mass", "touch_links", *SHAPE_KEYS, *_POSE_KEYS}
 
 
 def builtin_worlds() -> list[str]:
@@ -56,85 +61,89 @@ def _load_world_file(path_str: str, _mtime_ns: int) -> World:
         data = tomllib.loads(path.read_text())
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
         raise WorldFileError(f"{path}: cannot read world file: {e}") from None
-    _check_keys(data, _TOP_KEYS, path, "")
+    check_keys(data, _TOP_KEYS, f"{path}: ")
     robot_data = data.get("robot")
     if not isinstance(robot_data, dict) or "urdf" not in robot_data:
         raise WorldFileError(f"{path}: [robot] table with 'urdf' is required")
-    _check_keys(robot_data, _ROBOT_KEYS, path, "robot.")
-    base = pose_matrix(_vector(robot_data, "base_xyz", 3, path, "robot.", [0, 0, 0]),
-                       _vector(robot_data, "base_rpy", 3, path, "robot.", [0, 0, 0]))
-    urdf = (path.parent / str(robot_data["urdf"])).resolve()
-    if "acceleration_limits" not in robot_data:
-        raise WorldFileError(f"{path}: robot.acceleration_limits is required (rad/s^2 per joint)")
-    robot = load_robot(urdf, base, robot_data["acceleration_limits"])
+    where = f"{path}: robot."
+    check_keys(robot_data, _ROBOT_KEYS, where)
+    base = pose_from({"xyz": robot_data.get("base_xyz", [0, 0, 0]),
+                      **({"quat_xyzw": robot_data["base_quat_xyzw"]} if "base_quat_xyzw" in robot_data
+                         else {"rpy": robot_data.get("base_rpy", [0, 0, 0])})}, where)
+    srdf = load_srdf((path.parent / str(robot_data["srdf"])).resolve()) if "srdf" in robot_data else None
+    convex = robot_data.get("convex_meshes", False)
+    if not isinstance(convex, bool):
+        raise WorldFileError(f"{where}convex_meshes must be true or false")
+    robot = load_robot((path.parent / str(robot_data["urdf"])).resolve(), base_pose=base,
+                       acceleration_limit=robot_data.get("acceleration_limits"), srdf=srdf,
+                       group=robot_data.get("group"), convex=convex)
 
-    obstacles = tuple(_obstacle(o, i, path) for i, o in enumerate(data.get("obstacles", [])))
+    obstacles = []
+    for i, o in enumerate(_tables(data, "obstacles", path)):
+        where = f"{path}: obstacles[{i}]."
+        check_keys(o, _OBSTACLE_KEYS, where)
+        obstacles.append(Placed(name=str(o.get("name", f"obstacle{i}")),
+                                shape=shape_from(o, where, path.parent), pose=pose_from(o, where)))
     names = [o.name for o in obstacles]
     if len(set(names)) != len(names):
         raise WorldFileError(f"{path}: obstacle names must be unique, got {names}")
 
-    configurations = {}
-    for name, q in (data.get("configurations") or {}).items():
-        q = np.asarray(_vector(data["configurations"], name, robot.dof, path, "configurations."))
-        configurations[name] = q
-        q.setflags(write=False)
+    links = {g.link for g in robot.geometries} | {f.name for f in robot.model.frames}
+    attachments = tuple(attachment_from(a, f"{path}: attached[{i}].", path.parent, links)
+                        for i, a in enumerate(_tables(data, "attached", path)))
 
-    links = {g.link for g in robot.geometries}
+    configurations = {}
+    for name in (data.get("configurations") or {}):
+        q = np.asarray(vector(data["configurations"], name, robot.dof, f"{path}: configurations."))
+        q.setflags(write=False)
+        configurations[name] = q
+    if srdf is not None and robot_data.get("group"):
+        for (group, name), joints in srdf.group_states.items():
+            if group == robot_data["group"] and set(robot.joint_names) <= set(joints):
+                configurations.setdefault(name, np.array([joints[j] for j in robot.joint_names]))
+
     allowed = set()
     for pair in robot_data.get("allowed_collisions", []):
-        if not (isinstance(pair, list) and len(pair) == 2 and set(pair) <= links):
-            raise WorldFileError(f"{path}: robot.allowed_collisions entry {pair!r} must name two "
-                                 f"links with collision geometry")
+        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(p, str) for p in pair)):
+            raise WorldFileError(f"{path}: robot.allowed_collisions entry {pair!r} must be two names")
         allowed.add(frozenset(pair))
-    return World(name=str(data.get("name", path.stem)), robot=robot, obstacles=obstacles,
+    padding = number(data, "padding", f"{path}: ", default=0.0)
+    if padding < 0:
+        raise WorldFileError(f"{path}: padding must be >= 0, got {padding}")
+    return World(name=str(data.get("name", path.stem)), robot=robot, obstacles=tuple(obstacles),
                  configurations=MappingProxyType(configurations),
-                 allowed_collisions=frozenset(allowed), source=str(path))
+                 allowed_collisions=frozenset(allowed), attachments=attachments, padding=padding,
+                 source=str(path))
 
 
-def _check_keys(table: dict, known: set[str], path: Path, prefix: str) -> None:
+def attachment_from(table: dict, where: str, base_dir: Path | None, links: set[str]) -> Attachment:
+    """An attached object from its table: link, shape, pose in the link frame, mass, touch_links."""
+    if not isinstance(table, dict):
+        raise WorldFileError(f"{where.rstrip('.')} must be a table/object")
+    check_keys(table, _ATTACHED_KEYS, where)
+    link = table.get("link")
+    if link not in links:
+        raise WorldFileError(f"{where}link must name a robot link, got {link!r}")
+    touch = table.get("touch_links", [])
+    if not isinstance(touch, list) or not all(isinstance(t, str) for t in touch):
+        raise WorldFileError(f"{where}touch_links must be a list of link names")
+    mass = number(table, "mass", where, default=0.0)
+    if mass < 0:
+        raise WorldFileError(f"{where}mass must be >= 0, got {mass}")
+    return Attachment(name=str(table.get("name", f"attached_{link}")), link=link,
+                      shape=shape_from(table, where, base_dir), pose=pose_from(table, where),
+                      touch_links=tuple(touch), mass=mass)
+
+
+def check_keys(table: dict, known: set[str], where: str) -> None:
     for key in table:
         if key not in known:
-            raise WorldFileError(f"{path}: unknown key {prefix}{key}; known keys: "
+            raise WorldFileError(f"{where}{key}: unknown key; known keys: "
                                  f"{', '.join(sorted(known))}")
 
 
-def _vector(table: dict, key: str, n: int, path: Path, prefix: str, default=None) -> list[float]:
-    value = table.get(key, default)
-    if (not isinstance(value, list) or len(value) != n
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                       for v in value)):
-        raise WorldFileError(f"{path}: {prefix}{key} must be a list of {n} finite numbers, "
-                             f"got {value!r}")
-    return [float(v) for v in value]
-
-
-def _positive(table: dict, key: str, path: Path, prefix: str) -> float:
-    value = table.get(key)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 \
-            or not math.isfinite(value):
-        raise WorldFileError(f"{path}: {prefix}{key} must be a positive number, got {value!r}")
-    return float(value)
-
-
-def _obstacle(data: dict, index: int, path: Path) -> Placed:
-    prefix = f"obstacles[{index}]."
-    if not isinstance(data, dict):
-        raise WorldFileError(f"{path}: obstacles[{index}] must be a table")
-    _check_keys(data, _OBSTACLE_KEYS, path, prefix)
-    kind = data.get("type")
-    if kind not in SHAPE_KINDS:
-        raise WorldFileError(f"{path}: {prefix}type must be one of {', '.join(SHAPE_KINDS)}, "
-                             f"got {kind!r}")
-    if kind == "box":
-        size = _vector(data, "size", 3, path, prefix)
-        if min(size) <= 0:
-            raise WorldFileError(f"{path}: {prefix}size must be positive, got {size}")
-        shape = Shape("box", size=tuple(size))
-    elif kind == "sphere":
-        shape = Shape("sphere", radius=_positive(data, "radius", path, prefix))
-    else:
-        shape = Shape(kind, radius=_positive(data, "radius", path, prefix),
-                      length=_positive(data, "length", path, prefix))
-    pose = pose_matrix(_vector(data, "xyz", 3, path, prefix, [0, 0, 0]),
-                       _vector(data, "rpy", 3, path, prefix, [0, 0, 0]))
-    return Placed(name=str(data.get("name", f"obstacle{index}")), shape=shape, pose=pose)
+def _tables(data: dict, key: str, path: Path) -> list[dict]:
+    value = data.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise WorldFileError(f"{path}: {key} must be an array of tables ([[{key}]])")
+    return value

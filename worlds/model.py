@@ -13,22 +13,32 @@ from typing import Mapping
 import numpy as np
 import pinocchio as pin
 
-SHAPE_KINDS = ("box", "sphere", "cylinder", "capsule")
+PRIMITIVE_KINDS = ("box", "sphere", "cylinder", "capsule", "cone")
+SHAPE_KINDS = (*PRIMITIVE_KINDS, "halfspace", "plane", "mesh")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Shape:
-    """A collision primitive in its own frame, metres.
+    """A collision shape in its own frame, metres.
 
     box: `size` = (x, y, z) full edge lengths; sphere: `radius`;
-    cylinder and capsule: `radius` and `length` along the local z axis
-    (a capsule's length excludes its hemispherical caps, as in FCL).
+    cylinder, capsule, cone: `radius` and `length` along the local z axis, centred
+    on the origin (a capsule's length excludes its caps, as in FCL);
+    halfspace: points x with normal . x <= offset; plane: normal . x = offset;
+    mesh: `vertices` (V, 3) and `faces` (F, 3), scale applied; `convex` asks for
+    its convex hull instead of the triangle soup. `source` names the mesh file.
     """
 
     kind: str
     size: tuple[float, float, float] | None = None
     radius: float | None = None
     length: float | None = None
+    normal: tuple[float, float, float] | None = None
+    offset: float | None = None
+    vertices: np.ndarray | None = None
+    faces: np.ndarray | None = None
+    convex: bool = False
+    source: str = ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,12 +58,30 @@ class LinkGeometry(Placed):
 
 
 @dataclass(frozen=True, eq=False)
-class Robot:
-    """A fixed-base serial robot loaded from URDF.
+class Attachment:
+    """A shape carried by a robot link (a grasped object).
 
-    `model` is the pinocchio model (base pose already folded in, nq == dof,
-    one revolute or prismatic joint per degree of freedom). Limits are (dof,)
-    arrays in rad, rad/s, rad/s^2 and N m.
+    `pose` is in the link frame; `touch_links` may touch it without counting as a
+    collision; `mass` (kg, at the shape origin) reaches the dynamics as payload.
+    """
+
+    name: str
+    link: str
+    shape: Shape
+    pose: np.ndarray
+    touch_links: tuple[str, ...] = ()
+    mass: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A fixed-base serial robot loaded from URDF, reduced to its planning joints.
+
+    `model` is the pinocchio model (base pose folded in, nq == dof, one revolute or
+    prismatic joint per degree of freedom; joints outside the planning group are
+    locked at `locked` values, rad or m). Limits are (dof,) arrays in rad, rad/s,
+    rad/s^2 and N m. `disabled_pairs` are link pairs never checked against each
+    other (adjacent links and the SRDF's disable_collisions).
     """
 
     name: str
@@ -65,7 +93,9 @@ class Robot:
     acceleration_limit: np.ndarray
     effort_limit: np.ndarray
     geometries: tuple[LinkGeometry, ...]
-    adjacent_links: frozenset[frozenset[str]]
+    disabled_pairs: frozenset[frozenset[str]]
+    locked: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    source: str = ""
 
     @property
     def dof(self) -> int:
@@ -74,11 +104,16 @@ class Robot:
 
 @dataclass(frozen=True, eq=False)
 class World:
-    """A robot among obstacles, with named configurations and ignored link pairs."""
+    """A robot among obstacles, with named configurations and ignored link pairs.
+
+    padding: m, added around every obstacle by the collision checker.
+    """
 
     name: str
     robot: Robot
     obstacles: tuple[Placed, ...]
     configurations: Mapping[str, np.ndarray] = field(default_factory=lambda: MappingProxyType({}))
     allowed_collisions: frozenset[frozenset[str]] = frozenset()
+    attachments: tuple[Attachment, ...] = ()
+    padding: float = 0.0
     source: str = ""

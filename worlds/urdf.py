@@ -1,7 +1,9 @@
-"""Robots from URDF: pinocchio for kinematics and inertia, our own parse for collision geometry.
+"""Robots from URDF (+ optional SRDF): pinocchio for kinematics and inertia, our own parse for
+collision geometry.
 
 pinocchio gets the URDF with its <collision> and <visual> elements removed, so
 zenplan's capsule extension and unresolved mesh paths never reach urdfdom.
+Joints outside the planning group are locked (pinocchio's reduced model).
 """
 
 from __future__ import annotations
@@ -9,24 +11,21 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
 
 from worlds.errors import WorldFileError
+from worlds.geometry import load_mesh, pose_matrix
 from worlds.model import LinkGeometry, Robot, Shape
+from worlds.srdf import Srdf
+
+DEFAULT_ACCELERATION_LIMIT = 10.0  # rad/s^2 (or m/s^2), when neither world nor request gives one
 
 
-def pose_matrix(xyz, rpy) -> np.ndarray:
-    """4x4 homogeneous transform from translation (m) and roll-pitch-yaw (rad, URDF convention)."""
-    T = np.eye(4)
-    T[:3, :3] = pin.rpy.rpyToMatrix(*map(float, rpy))
-    T[:3, 3] = np.asarray(xyz, dtype=float)
-    return T
-
-
-def _floats(text: str | None, n: int, where: str) -> list[float]:
-    values = [float(v) for v in (text or "").split()] if text else [0.0] * n
+def _floats(text: str | None, n: int, where: str, default: float = 0.0) -> list[float]:
+    values = [float(v) for v in text.split()] if text else [default] * n
     if len(values) != n or not all(math.isfinite(v) for v in values):
         raise WorldFileError(f"{where}: expected {n} finite numbers, got {text!r}")
     return values
@@ -38,7 +37,29 @@ def _origin(elem: ET.Element | None, where: str) -> np.ndarray:
     return pose_matrix(_floats(elem.get("xyz"), 3, where), _floats(elem.get("rpy"), 3, where))
 
 
-def _shape(geometry: ET.Element, where: str) -> Shape:
+def resolve_mesh_path(filename: str, urdf_dir: Path) -> Path:
+    """A URDF mesh reference (`package://pkg/rel`, `file://abs`, or relative) as a file path.
+
+    `package://` is looked up beside the URDF: urdf_dir/pkg/rel, urdf_dir/rel, and the
+    same under the URDF folder's parents (the usual ROS package layouts).
+    """
+    if filename.startswith("file://"):
+        return Path(filename[len("file://"):])
+    if filename.startswith("package://"):
+        rest = filename[len("package://"):]
+        parts = Path(rest).parts
+        candidates = []
+        for base in (urdf_dir, *urdf_dir.parents[:3]):
+            candidates += [base / rest, base / Path(*parts[1:])] if len(parts) > 1 else [base / rest]
+        for c in candidates:
+            if c.is_file():
+                return c
+        return candidates[0]
+    path = Path(filename)
+    return path if path.is_absolute() else urdf_dir / path
+
+
+def _shape(geometry: ET.Element, where: str, urdf_dir: Path, convex: bool) -> Shape:
     children = list(geometry)
     if len(children) != 1:
         raise WorldFileError(f"{where}: <geometry> must hold exactly one shape")
@@ -59,21 +80,63 @@ def _shape(geometry: ET.Element, where: str) -> Shape:
         return Shape("sphere", radius=attr("radius"))
     if g.tag in ("cylinder", "capsule"):
         return Shape(g.tag, radius=attr("radius"), length=attr("length"))
+    if g.tag == "mesh":
+        filename = g.get("filename")
+        if not filename:
+            raise WorldFileError(f"{where}: <mesh> needs a filename")
+        scale = tuple(_floats(g.get("scale"), 3, f"{where} mesh.scale", default=1.0))
+        return load_mesh(resolve_mesh_path(filename, urdf_dir), scale, convex, f"{where}: ")
     raise WorldFileError(f"{where}: unsupported collision geometry <{g.tag}> "
-                         "(supported: box, sphere, cylinder, capsule)")
+                         "(supported: box, sphere, cylinder, capsule, mesh)")
 
 
-def load_robot(urdf_path: Path, base_pose: np.ndarray, acceleration_limit) -> Robot:
-    """Load a fixed-base robot; every non-fixed joint is a planning joint.
+def group_joints(root: ET.Element, srdf: Srdf, group: str) -> list[str]:
+    """Names of the joints an SRDF planning group moves, in URDF tree order."""
+    parent_joint = {j.find("child").get("link"): j for j in root.findall("joint")}
+    if group not in srdf.groups:
+        raise WorldFileError(f"SRDF has no group {group!r}; groups: {', '.join(srdf.groups)}")
+    names: set[str] = set()
 
-    base_pose: 4x4 pose of the URDF root in the world. acceleration_limit: (dof,) rad/s^2
-    (URDF has no acceleration limits, so the world file supplies them).
+    def add(g):
+        names.update(g.joints)
+        for link in g.links:
+            if link in parent_joint:
+                names.add(parent_joint[link].get("name"))
+        for base, tip in g.chains:
+            link = tip
+            while link != base and link in parent_joint:
+                joint = parent_joint[link]
+                names.add(joint.get("name"))
+                link = joint.find("parent").get("link")
+            if link != base:
+                raise WorldFileError(f"SRDF group {g.name}: {base} is not an ancestor of {tip}")
+        for sub in g.subgroups:
+            add(srdf.groups[sub])
+
+    add(srdf.groups[group])
+    return [j.get("name") for j in root.findall("joint")
+            if j.get("name") in names and j.get("type") != "fixed"]
+
+
+def load_robot(urdf_path: Path, *, base_pose: np.ndarray | None = None, acceleration_limit=None,
+               srdf: Srdf | None = None, group: str | None = None,
+               joint_values: dict[str, float] | None = None, convex: bool = False) -> Robot:
+    """Load a fixed-base robot reduced to its planning joints.
+
+    group: SRDF group name; without one every actuated (non-fixed, non-mimic) joint plans.
+    joint_values: rad/m for joints outside the group (e.g. from a start state); others
+    lock at 0 clipped into their limits. base_pose: 4x4 pose of the URDF root in the world.
+    acceleration_limit: (dof,) or scalar rad/s^2 (URDF has none); default
+    DEFAULT_ACCELERATION_LIMIT. convex: use the convex hull of mesh collision geometry.
     """
+    urdf_path = Path(urdf_path)
     try:
-        tree = ET.parse(urdf_path)
+        root = ET.parse(urdf_path).getroot()
     except (OSError, ET.ParseError) as e:
         raise WorldFileError(f"{urdf_path}: cannot read URDF: {e}") from None
-    root = tree.getroot()
+    if root.tag != "robot":
+        raise WorldFileError(f"{urdf_path}: not a URDF (root element <{root.tag}>)")
+    urdf_dir = urdf_path.resolve().parent
     geometries = []
     for link in root.findall("link"):
         link_name = link.get("name", "")
@@ -83,42 +146,108 @@ def load_robot(urdf_path: Path, base_pose: np.ndarray, acceleration_limit) -> Ro
             if geometry is None:
                 raise WorldFileError(f"{where}: missing <geometry>")
             name = coll.get("name") or f"{link_name}/{i}"
-            geometries.append(LinkGeometry(name=name, shape=_shape(geometry, where),
+            geometries.append(LinkGeometry(name=name, shape=_shape(geometry, where, urdf_dir, convex),
                                            pose=_origin(coll.find("origin"), where), link=link_name))
         for tag in ("collision", "visual"):
             for elem in link.findall(tag):
                 link.remove(elem)
+    for joint in root.findall("joint"):
+        if joint.find("parent") is None or joint.find("child") is None:
+            raise WorldFileError(f"{urdf_path}: joint {joint.get('name')} needs <parent> and <child>")
     try:
-        model = pin.buildModelFromXML(ET.tostring(root, encoding="unicode"))
+        full = pin.buildModelFromXML(ET.tostring(root, encoding="unicode"))
     except (RuntimeError, ValueError) as e:
         raise WorldFileError(f"{urdf_path}: pinocchio cannot build the model: {e}") from None
-    if model.nq != model.nv or any(model.joints[j].nq != 1 for j in range(1, model.njoints)):
-        raise WorldFileError(f"{urdf_path}: only revolute and prismatic joints are supported")
-    _fold_base_pose(model, base_pose)
+
+    mimic = {j.get("name"): j.find("mimic") for j in root.findall("joint") if j.find("mimic") is not None}
+    if group is not None:
+        if srdf is None:
+            raise WorldFileError(f"{urdf_path}: a planning group ({group}) needs an SRDF")
+        planning = group_joints(root, srdf, group)
+    else:
+        planning = [full.names[j] for j in range(1, full.njoints) if full.names[j] not in mimic]
+    model = _reduce(full, planning, mimic, joint_values or {}, urdf_path)
+    _fold_base_pose(model, np.eye(4) if base_pose is None else base_pose)
 
     dof = model.nq
-    accel = np.asarray(acceleration_limit, dtype=float)
+    if model.nq != model.nv or any(model.joints[j].nq != 1 for j in range(1, model.njoints)):
+        raise WorldFileError(f"{urdf_path}: planning joints must be revolute or prismatic "
+                             "(continuous and multi-DoF joints are not supported)")
+    accel = np.broadcast_to(np.asarray(DEFAULT_ACCELERATION_LIMIT if acceleration_limit is None
+                                       else acceleration_limit, dtype=float), (dof,)) \
+        if np.ndim(acceleration_limit) == 0 else np.asarray(acceleration_limit, dtype=float)
     if accel.shape != (dof,) or not np.all(accel > 0):
         raise WorldFileError(f"{urdf_path}: acceleration_limits must be {dof} positive numbers, "
-                             f"got {list(accel)}")
+                             f"got {np.asarray(acceleration_limit).tolist()}")
     joint_names = tuple(model.names[1:])
     for name, lo, hi, v, e in zip(joint_names, model.lowerPositionLimit, model.upperPositionLimit,
                                   model.velocityLimit, model.effortLimit):
         if not (lo < hi and v > 0 and e > 0):
             raise WorldFileError(f"{urdf_path}: joint {name} needs <limit> with lower < upper, "
                                  "velocity > 0 and effort > 0")
-
     links = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
     for g in geometries:
         if g.link not in links:
             raise WorldFileError(f"{urdf_path}: collision geometry on unknown link {g.link}")
-    adjacent = frozenset(frozenset((j.find("parent").get("link"), j.find("child").get("link")))
-                         for j in root.findall("joint"))
+    disabled = _adjacent_pairs(root, {g.link for g in geometries})
+    if srdf is not None:
+        disabled |= srdf.disabled_pairs
+    locked = {full.names[j]: v for j, v in _locked_values(full, planning, mimic, joint_values or {}).items()}
     return Robot(name=root.get("name", urdf_path.stem), model=model, joint_names=joint_names,
                  lower=model.lowerPositionLimit.copy(), upper=model.upperPositionLimit.copy(),
-                 velocity_limit=model.velocityLimit.copy(), acceleration_limit=accel,
+                 velocity_limit=model.velocityLimit.copy(), acceleration_limit=accel.copy(),
                  effort_limit=model.effortLimit.copy(), geometries=tuple(geometries),
-                 adjacent_links=adjacent)
+                 disabled_pairs=frozenset(disabled), locked=MappingProxyType(locked),
+                 source=str(urdf_path))
+
+
+def _locked_values(full: pin.Model, planning: list[str], mimic: dict, values: dict) -> dict[int, float]:
+    """{joint id: value} for every joint outside the planning group."""
+    locked = {}
+    for j in range(1, full.njoints):
+        name = full.names[j]
+        if name in planning or full.joints[j].nq != 1:
+            continue
+        idx = full.joints[j].idx_q
+        if name in values:
+            v = values[name]
+        elif name in mimic and mimic[name].get("joint") in values:
+            m = mimic[name]
+            v = float(m.get("multiplier", 1.0)) * values[m.get("joint")] + float(m.get("offset", 0.0))
+        else:
+            v = float(np.clip(0.0, full.lowerPositionLimit[idx], full.upperPositionLimit[idx]))
+        locked[j] = float(v)
+    return locked
+
+
+def _reduce(full: pin.Model, planning: list[str], mimic: dict, values: dict, urdf_path) -> pin.Model:
+    missing = [n for n in planning if not full.existJointName(n)]
+    if missing:
+        raise WorldFileError(f"{urdf_path}: planning joints not in the URDF: {', '.join(missing)}")
+    locked = _locked_values(full, planning, mimic, values)
+    unsupported = [full.names[j] for j in range(1, full.njoints)
+                   if full.names[j] not in planning and j not in locked]
+    if unsupported:
+        raise WorldFileError(f"{urdf_path}: cannot lock multi-DoF joints {', '.join(unsupported)}")
+    if not locked:
+        return full
+    q_ref = pin.neutral(full)
+    for j, v in locked.items():
+        q_ref[full.joints[j].idx_q] = v
+    return pin.buildReducedModel(full, sorted(locked), q_ref)
+
+
+def _adjacent_pairs(root: ET.Element, with_geometry: set[str]) -> set[frozenset[str]]:
+    """Each link with geometry paired with its parent link and its nearest ancestor with geometry."""
+    parent = {j.find("child").get("link"): j.find("parent").get("link") for j in root.findall("joint")}
+    pairs = {frozenset((c, p)) for c, p in parent.items()}
+    for link in with_geometry:
+        up = parent.get(link)
+        while up is not None and up not in with_geometry:
+            up = parent.get(up)
+        if up is not None:
+            pairs.add(frozenset((link, up)))
+    return pairs
 
 
 def _fold_base_pose(model: pin.Model, base_pose: np.ndarray) -> None:

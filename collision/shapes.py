@@ -1,0 +1,97 @@
+"""FCL geometry, bounds and surface samples of zenplan shapes."""
+
+from __future__ import annotations
+
+import fcl
+import numpy as np
+
+from worlds.model import Shape
+
+
+def fcl_geometry(shape: Shape, inflate: float = 0.0):
+    """FCL geometry of a shape; primitives grown by `inflate` m on every side (a superset).
+
+    Meshes become BVH models (or convex hulls when `shape.convex`); meshes and planes
+    are not inflated here: the checker handles their padding with distance queries.
+    """
+    if shape.kind == "box":
+        return fcl.Box(*(s + 2 * inflate for s in shape.size))
+    if shape.kind == "sphere":
+        return fcl.Sphere(shape.radius + inflate)
+    if shape.kind == "cylinder":
+        return fcl.Cylinder(shape.radius + inflate, shape.length + 2 * inflate)
+    if shape.kind == "capsule":
+        return fcl.Capsule(shape.radius + inflate, shape.length)
+    if shape.kind == "cone":
+        # the cone grown by `inflate` lies inside the cylinder grown by it
+        if inflate > 0:
+            return fcl.Cylinder(shape.radius + inflate, shape.length + 2 * inflate)
+        return fcl.Cone(shape.radius, shape.length)
+    if shape.kind == "halfspace":
+        return fcl.Halfspace(np.asarray(shape.normal), shape.offset + inflate)
+    if shape.kind == "plane":
+        return fcl.Plane(np.asarray(shape.normal), shape.offset)
+    if shape.kind == "mesh":
+        return _mesh_geometry(shape)
+    raise ValueError(f"no FCL geometry for shape kind {shape.kind!r}")
+
+
+_MESH_GEOMETRY: dict[int, tuple] = {}
+
+
+def _mesh_geometry(shape: Shape):
+    """BVH (or convex) geometry of a mesh, built once per shape and shared by FCL objects."""
+    cached = _MESH_GEOMETRY.get(id(shape))
+    if cached is None or cached[0] is not shape:
+        if shape.convex:
+            import trimesh
+
+            hull = trimesh.Trimesh(shape.vertices, shape.faces, process=False).convex_hull
+            faces = np.column_stack([np.full(len(hull.faces), 3), hull.faces]).ravel()
+            geometry = fcl.Convex(np.asarray(hull.vertices, dtype=float), len(hull.faces), faces)
+        else:
+            geometry = fcl.BVHModel()
+            geometry.beginModel(len(shape.vertices), len(shape.faces))
+            geometry.addSubModel(np.asarray(shape.vertices, dtype=float),
+                                 np.asarray(shape.faces, dtype=np.int32))
+            geometry.endModel()
+        cached = _MESH_GEOMETRY[id(shape)] = (shape, geometry)
+    return cached[1]
+
+
+def inflatable(shape: Shape) -> bool:
+    """True if `fcl_geometry(shape, inflate)` really grows the shape."""
+    return shape.kind in ("box", "sphere", "cylinder", "capsule", "cone", "halfspace")
+
+
+def bounding_radius(shape: Shape) -> float:
+    """Radius of a sphere about the shape's origin that contains it (inf for unbounded shapes)."""
+    if shape.kind == "box":
+        return 0.5 * float(np.linalg.norm(shape.size))
+    if shape.kind == "sphere":
+        return shape.radius
+    if shape.kind in ("cylinder", "cone"):
+        return float(np.hypot(shape.radius, 0.5 * shape.length))
+    if shape.kind == "capsule":
+        return shape.radius + 0.5 * shape.length
+    if shape.kind == "mesh":
+        return float(np.linalg.norm(shape.vertices, axis=1).max())
+    return float("inf")
+
+
+def mesh_surface_points(shape: Shape, spacing: float) -> tuple[np.ndarray, float]:
+    """Vertices and a barycentric grid on every triangle of a mesh shape, and `slack`:
+    every point of the surface is within `slack` m of some returned point."""
+    tri = shape.vertices[shape.faces]                       # (F, 3, 3)
+    edges = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
+    points = [np.asarray(shape.vertices)]
+    slack = 0.0
+    for k in np.unique(np.maximum(np.ceil(edges / spacing).astype(int), 1)):
+        sel = tri[np.maximum(np.ceil(edges / spacing).astype(int), 1) == k]
+        i, j = np.meshgrid(np.arange(k + 1), np.arange(k + 1), indexing="ij")
+        keep = i + j <= k
+        a, b = (i[keep] / k)[None, :, None], (j[keep] / k)[None, :, None]
+        grid = sel[:, None, 0] + a * (sel[:, None, 1] - sel[:, None, 0]) + b * (sel[:, None, 2] - sel[:, None, 0])
+        points.append(grid.reshape(-1, 3))
+        slack = max(slack, float(edges[np.maximum(np.ceil(edges / spacing).astype(int), 1) == k].max()) / k)
+    return np.vstack(points), slack

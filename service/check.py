@@ -1,0 +1,81 @@
+"""`zenplan check`: are a problem's start and goal valid, and if not, why."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from service import pipeline
+from service.request import parse_request
+from worlds.errors import Status, ZenplanError
+
+
+@dataclass(frozen=True)
+class StateReport:
+    """Validity of one configuration: colliding pairs, joints out of limits, clearance (m)."""
+
+    valid: bool
+    contacts: list[tuple[str, str]]
+    out_of_limits: list[str]
+    clearance: float | None
+    closest: tuple[str, str] | None
+
+    def as_dict(self) -> dict:
+        return {"valid": self.valid, "contacts": [list(c) for c in self.contacts],
+                "out_of_limits": self.out_of_limits, "clearance": self.clearance,
+                "closest_pair": list(self.closest) if self.closest else None}
+
+
+def check_state(checker, q: np.ndarray) -> StateReport:
+    out = checker.limit_violations(q)
+    contacts = [(c.first, c.second) for c in checker.contacts(q)]
+    valid = not out and not contacts and checker.is_valid(q)
+    clearance = checker.clearance(q) if valid else None
+    return StateReport(valid=valid, contacts=contacts, out_of_limits=out,
+                       clearance=None if clearance is None else float(clearance.distance),
+                       closest=None if clearance is None else (clearance.first, clearance.second))
+
+
+def check(payload) -> dict:
+    """Check a request's start and goal; never raises. Returns a JSON-ready dict with
+    `status` (SUCCESS when both are valid, else INVALID_START / INVALID_GOAL or the load error)."""
+    out = {"id": None, "status": Status.INTERNAL_ERROR.value, "message": ""}
+    try:
+        request = parse_request(payload)
+        out["id"] = request.id
+        world, start, goal = pipeline.load_problem(request)
+        checker = pipeline.checker_for(world, request.planner.resolution)
+        reports = {name: check_state(checker, q) for name, q in (("start", start), ("goal", goal))}
+        out.update({name: r.as_dict() for name, r in reports.items()})
+        out["joint_names"] = list(world.robot.joint_names)
+        bad = [name for name, r in reports.items() if not r.valid]
+        if not bad:
+            out["status"], out["message"] = Status.SUCCESS.value, "start and goal are valid"
+        else:
+            out["status"] = (Status.INVALID_START if bad[0] == "start" else Status.INVALID_GOAL).value
+            out["message"] = "; ".join(f"{name}: {_why(reports[name])}" for name in bad)
+    except ZenplanError as e:
+        out.update(status=e.status.value, message=e.message, field=e.field)
+    except Exception as e:  # noqa: BLE001 - the check must answer, never crash the caller
+        out["message"] = f"internal error: {type(e).__name__}: {e}"
+    return out
+
+
+def _why(report: StateReport) -> str:
+    parts = []
+    if report.out_of_limits:
+        parts.append("outside limits: " + ", ".join(report.out_of_limits))
+    if report.contacts:
+        parts.append("in collision: " + "; ".join(f"{a} - {b}" for a, b in report.contacts))
+    return ", ".join(parts) or "invalid"
+
+
+def summary(result: dict) -> str:
+    line = f"{result.get('id') or '-'}: {result['status']}"
+    if result["status"] == Status.SUCCESS.value:
+        line += (f" (clearance start {result['start']['clearance']:.4f} m, "
+                 f"goal {result['goal']['clearance']:.4f} m)")
+    else:
+        line += f": {result['message']}"
+    return line
