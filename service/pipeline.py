@@ -5,6 +5,7 @@ Every front end (Zenoh server, `zenplan plan`, batch) calls `run`.
 
 from __future__ import annotations
 
+import json
 import logging
 import time
 from functools import lru_cache
@@ -19,9 +20,11 @@ from service.request import PlanRequest, WorldSpec, parse_request, request_id_of
 from service.response import PlanResponse
 from timing import time_parameterize
 from worlds import World, load_world
+from worlds.loader import attachment_from
 from worlds.moveit import load_moveit_request, moveit_world
+from worlds.payload import attach
 from worlds.errors import (InvalidGoal, InvalidRequest, InvalidStart, Status, TorqueInfeasible,
-                           ZenplanError)
+                           WorldFileError, ZenplanError)
 
 log = logging.getLogger("zenplan")
 
@@ -117,9 +120,23 @@ def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray]:
                               tuple(sorted((values or {}).items())))
     else:
         world = load_world(spec)
+    if request.attached:
+        world = _with_attached(world, request.attached)
     start = request.start if request.start is not None else problem.start
     goal = request.goal if request.goal is not None else problem.goal
     return world, _resolve(world, start, "start"), _resolve(world, goal, "goal")
+
+
+@lru_cache(maxsize=64)
+def _with_attached(world: World, attached: tuple[str, ...]) -> World:
+    links = {f.name for f in world.robot.model.frames}
+    items = []
+    for k, text in enumerate(attached):
+        try:
+            items.append(attachment_from(json.loads(text), f"attached[{k}].", None, links))
+        except WorldFileError as e:
+            raise InvalidRequest(e.message, field=f"attached[{k}]") from None
+    return attach(world, tuple(items))
 
 
 @lru_cache(maxsize=64)

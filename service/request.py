@@ -51,6 +51,7 @@ class PlanRequest:
     goal: Configuration | None
     id: str | None = None
     moveit_request: str | None = None
+    attached: tuple[str, ...] = ()   # JSON text of each attached object (hashable, for caching)
     planner: PlannerOptions = None
     timing: TimingOptions = None
     dynamics: DynamicsOptions = None
@@ -79,7 +80,7 @@ def parse_request(payload: bytes | str | dict) -> PlanRequest:
             raise InvalidRequest(f"request is not valid JSON: {e}", field="request") from None
     if not isinstance(payload, dict):
         raise InvalidRequest("request must be a JSON object", field="request")
-    known = {"id", "world", "start", "goal", "moveit_request", *_BLOCKS}
+    known = {"id", "world", "start", "goal", "moveit_request", "attached", *_BLOCKS}
     for key in payload:
         if key not in known:
             raise InvalidRequest(f"{key} is not a known request field; valid fields: "
@@ -92,11 +93,15 @@ def parse_request(payload: bytes | str | dict) -> PlanRequest:
     if moveit_request is not None and (not isinstance(moveit_request, str) or not moveit_request):
         raise InvalidRequest("moveit_request must be a path to a MoveIt MotionPlanRequest YAML",
                              field="moveit_request")
+    attached = payload.get("attached", [])
+    if not isinstance(attached, list) or not all(isinstance(a, dict) for a in attached):
+        raise InvalidRequest("attached must be a list of objects", field="attached")
     blocks = {name: from_json(cls, payload.get(name), name) for name, cls in _BLOCKS.items()}
     optional = moveit_request is not None
     return PlanRequest(world=world, start=_configuration(payload, "start", optional),
                        goal=_configuration(payload, "goal", optional), id=request_id,
-                       moveit_request=moveit_request, **blocks)
+                       moveit_request=moveit_request,
+                       attached=tuple(json.dumps(a, sort_keys=True) for a in attached), **blocks)
 
 
 def _world(value) -> str | WorldSpec:
@@ -174,6 +179,10 @@ def request_schema() -> dict:
                                                               "world file"}, world_files]},
         "moveit_request": {"type": "string", "description": "MoveIt MotionPlanRequest YAML path: "
                                                             "start, goal, group and time limit"},
+        "attached": {"type": "array", "description": "objects carried by robot links: name, link, "
+                     "shape (type and its parameters as in world files), xyz, rpy or quat_xyzw "
+                     "(in the link frame), mass (kg), touch_links",
+                     "items": {"type": "object", "required": ["link", "type"]}},
         "start": {**configuration, "description": "start configuration"},
         "goal": {**configuration, "description": "goal configuration"},
     }

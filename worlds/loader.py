@@ -18,6 +18,7 @@ import numpy as np
 from worlds.errors import UnknownWorld, WorldFileError
 from worlds.geometry import SHAPE_KEYS, number, pose_from, shape_from, vector
 from worlds.model import Attachment, Placed, World
+from worlds.payload import with_payload
 from worlds.srdf import load_srdf
 from worlds.urdf import load_robot
 
@@ -110,7 +111,8 @@ def _load_world_file(path_str: str, _mtime_ns: int) -> World:
     padding = number(data, "padding", f"{path}: ", default=0.0)
     if padding < 0:
         raise WorldFileError(f"{path}: padding must be >= 0, got {padding}")
-    return World(name=str(data.get("name", path.stem)), robot=robot, obstacles=tuple(obstacles),
+    return World(name=str(data.get("name", path.stem)), robot=with_payload(robot, attachments),
+                 obstacles=tuple(obstacles),
                  configurations=MappingProxyType(configurations),
                  allowed_collisions=frozenset(allowed), attachments=attachments, padding=padding,
                  source=str(path))

@@ -18,6 +18,7 @@ import numpy as np
 from worlds.errors import WorldFileError
 from worlds.geometry import pose_matrix
 from worlds.model import Attachment, Placed, Robot, Shape, World
+from worlds.payload import with_payload
 from worlds.srdf import load_srdf
 from worlds.urdf import load_robot
 
@@ -128,7 +129,8 @@ def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None
             if ok and a != b and a in links and b in links:
                 allowed.add(frozenset((a, b)))
     name = Path(scene).stem if scene else robot.name
-    return World(name=name, robot=robot, obstacles=tuple(obstacles), configurations=MappingProxyType({}),
+    return World(name=name, robot=with_payload(robot, tuple(attachments)), obstacles=tuple(obstacles),
+                 configurations=MappingProxyType({}),
                  allowed_collisions=frozenset(allowed), attachments=tuple(attachments),
                  source=str(scene or urdf))
 

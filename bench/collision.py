@@ -1,0 +1,86 @@
+"""Collision-checking speed on the shared MotionBenchMaker Panda scenes.
+
+Usage: python bench/collision.py [--scenes 10] [--states 500] [--edges 200] [--mbm ../shared/mbm]
+
+Prints, per family and over all: median microseconds per state check (one call per state,
+and batched), the fraction of states the sphere layer clears alone, and median
+microseconds per edge check and per interpolated state of an edge (edge length / the
+checker's resolution). Edges join random valid states 0.1 to 1 rad apart (max joint step).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from collision import CollisionChecker, fast  # noqa: E402
+from worlds.moveit import load_moveit_request, moveit_world  # noqa: E402
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--mbm", type=Path, default=ROOT.parent / "shared" / "mbm")
+    parser.add_argument("--scenes", type=int, default=10, help="scenes per family")
+    parser.add_argument("--states", type=int, default=500, help="states per scene")
+    parser.add_argument("--edges", type=int, default=100, help="edges per scene")
+    args = parser.parse_args(argv)
+    urdf, srdf = args.mbm / "panda" / "panda.urdf", args.mbm / "panda" / "panda.srdf"
+    rng = np.random.default_rng(0)
+    rows = []
+    total = {"state": [], "batch": [], "free": [], "edge": [], "per_state": []}
+    for family in sorted((args.mbm / "problems").iterdir()):
+        stats = {k: [] for k in total}
+        for request in sorted(family.glob("request*.yaml"))[: args.scenes]:
+            problem = load_moveit_request(request)
+            scene = request.parent / request.name.replace("request", "scene")
+            world = moveit_world(urdf, srdf, scene, group=problem.group, joint_values=problem.start)
+            checker = CollisionChecker(world)
+            lo, hi = world.robot.lower, world.robot.upper
+            Q = rng.uniform(lo, hi, size=(args.states, world.robot.dof))
+            checker.check_states(Q[:2])  # compile / warm
+            for q in Q:
+                t0 = time.perf_counter()
+                checker.is_valid(q)
+                stats["state"].append((time.perf_counter() - t0) * 1e6)
+            t0 = time.perf_counter()
+            valid = checker.check_states(Q)
+            stats["batch"].append((time.perf_counter() - t0) * 1e6 / len(Q))
+            flags = np.empty((len(Q), len(checker.bodies) + len(checker.checked_pairs)), dtype=np.uint8)
+            fast.states_flags(np.ascontiguousarray(Q), *checker._sphere_args(), flags)
+            stats["free"].append(float((~flags.any(axis=1)).mean()))
+            good = Q[valid]
+            for _ in range(args.edges):
+                qa = good[rng.integers(len(good))]
+                step = rng.uniform(-1, 1, size=world.robot.dof)
+                qb = np.clip(qa + step / np.abs(step).max() * rng.uniform(0.1, 1.0), lo, hi)
+                t0 = time.perf_counter()
+                checker.check_edge(qa, qb)
+                dt = (time.perf_counter() - t0) * 1e6
+                stats["edge"].append(dt)
+                stats["per_state"].append(dt / max(np.abs(qb - qa).max() / checker.resolution, 1.0))
+        rows.append((family.name, stats))
+        for k in total:
+            total[k] += stats[k]
+    rows.append(("all", total))
+    print(f"resolution {CollisionChecker(world).resolution} rad; {args.scenes} scenes per family, "
+          f"{args.states} states and {args.edges} edges per scene")
+    print("| family | state check us (median) | batched us/state | sphere layer clears | "
+          "edge check us (median) | us per interpolated state |")
+    print("|---|---|---|---|---|---|")
+    for name, s in rows:
+        print(f"| {name} | {statistics.median(s['state']):.1f} | {statistics.median(s['batch']):.1f} | "
+              f"{100 * statistics.mean(s['free']):.0f}% | {statistics.median(s['edge']):.0f} | "
+              f"{statistics.median(s['per_state']):.1f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
