@@ -22,7 +22,7 @@ import pinocchio as pin
 from collision import fast
 from collision.shapes import bounding_radius, fcl_geometry, inflatable
 from collision.spheres import link_spheres
-from worlds.model import Placed, Shape, World
+from worlds.model import PRIMITIVE_KINDS, Placed, Shape, World
 
 # an edge piece is given to the exact layer when its largest joint step is below this (rad)
 SPHERE_MIN_STEP = 0.02
@@ -85,6 +85,9 @@ class CollisionChecker:
         self.checked_pairs = [(i, j) for i in range(len(names)) for j in range(i + 1, len(names))
                               if frozenset((names[i], names[j])) not in ignored
                               and self.bodies[i].link != self.bodies[j].link]
+        # body/obstacle pairs the world allows (e.g. a base bolted to its table)
+        self._ignored = np.array([[frozenset((b.name, o.name)) in ignored for o in world.obstacles]
+                                  for b in self.bodies], dtype=bool).reshape(len(self.bodies), -1)
         self._build_exact()
         self._build_spheres()
 
@@ -116,6 +119,10 @@ class CollisionChecker:
         self._world_manager.registerObjects(self._obstacles)
         self._world_manager.setup()
         self._distance_obstacles = [k for k, need in enumerate(self._obstacle_needs_distance) if need]
+        # bodies with allowed obstacles are checked pairwise against the others
+        self._partial = [None if not self._ignored[b].any() else
+                         [o for o in range(len(self._obstacles)) if not self._ignored[b, o]]
+                         for b in range(len(self.bodies))]
         self._request = fcl.CollisionRequest()
         self._frames = sorted(set(self._geom_frame))
 
@@ -135,15 +142,21 @@ class CollisionChecker:
         self._place(q)
         request = self._request
         for b in range(len(self.bodies)) if bodies is None else bodies:
+            partial = self._partial[b]
             for k in self._body_objects[b]:
                 obj = self._objects[k]
-                cdata = fcl.CollisionData(request=request)
-                self._world_manager.collide(obj, cdata, fcl.defaultCollisionCallback)
-                if cdata.result.is_collision:
+                if partial is None:
+                    cdata = fcl.CollisionData(request=request)
+                    self._world_manager.collide(obj, cdata, fcl.defaultCollisionCallback)
+                    if cdata.result.is_collision:
+                        return True
+                elif any(fcl.collide(obj, self._obstacles[o], request, fcl.CollisionResult())
+                         for o in partial):
                     return True
                 for o in self._distance_obstacles:
-                    if fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
-                                    fcl.DistanceResult()) < self.padding:
+                    if (partial is None or o in partial) and fcl.distance(
+                            obj, self._obstacles[o], fcl.DistanceRequest(),
+                            fcl.DistanceResult()) < self.padding:
                         return True
         for p in range(len(self.checked_pairs)) if pairs is None else pairs:
             i, j = self.checked_pairs[p]
@@ -160,14 +173,21 @@ class CollisionChecker:
         world = {}
         for b in bodies:
             d = np.inf
+            partial = self._partial[b]
             for k in self._body_objects[b]:
                 obj = self._objects[k]
-                ddata = fcl.DistanceData()
-                self._world_manager.distance(obj, ddata, fcl.defaultDistanceCallback)
-                d = min(d, ddata.result.min_distance)
+                if partial is None:
+                    ddata = fcl.DistanceData()
+                    self._world_manager.distance(obj, ddata, fcl.defaultDistanceCallback)
+                    d = min(d, ddata.result.min_distance)
+                else:
+                    for o in partial:
+                        d = min(d, fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
+                                                fcl.DistanceResult()))
                 for o in self._distance_obstacles:
-                    d = min(d, fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
-                                            fcl.DistanceResult()) - self.padding)
+                    if partial is None or o in partial:
+                        d = min(d, fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
+                                                fcl.DistanceResult()) - self.padding)
             world[b] = d
         out = {}
         for p in pairs:
@@ -226,7 +246,7 @@ class CollisionChecker:
             body_reach[b] = np.maximum(body_reach[b], self._sweep_bounds(
                 np.array([frame.parentJoint]), np.array([reach]))[0])
         self._body_sweep = body_reach
-        self._world_arrays = _world_arrays(self.world.obstacles, self.padding)
+        self._world_arrays = _world_arrays(self.world.obstacles, self.padding, self._ignored)
         joints = [model.frames[b.frame].parentJoint for b in self.bodies]
         self._pair_joint = [_common_ancestor(model, joints[i], joints[j]) for i, j in self.checked_pairs]
         self._pairs = np.array([(i, j, c) for (i, j), c in zip(self.checked_pairs, self._pair_joint)],
@@ -343,6 +363,8 @@ class CollisionChecker:
         for k, obj in enumerate(self._objects):
             body = self.bodies[self._geom_body[k]].name
             for o, (name, obstacle) in enumerate(zip(self._obstacle_names, self._obstacles)):
+                if self._ignored[self._geom_body[k], o]:
+                    continue
                 if self._obstacle_needs_distance[o]:
                     hit = fcl.distance(obj, obstacle, fcl.DistanceRequest(), fcl.DistanceResult()) \
                         < self.padding
@@ -365,6 +387,8 @@ class CollisionChecker:
         for k, obj in enumerate(self._objects):
             body = self.bodies[self._geom_body[k]].name
             for o, (name, obstacle) in enumerate(zip(self._obstacle_names, self.world.obstacles)):
+                if self._ignored[self._geom_body[k], o]:
+                    continue
                 exact = fcl.CollisionObject(fcl_geometry(obstacle.shape),
                                             fcl.Transform(obstacle.pose[:3, :3], obstacle.pose[:3, 3]))
                 d = _signed_distance(obj, exact) - self.padding
@@ -425,12 +449,16 @@ def _cached_spheres(body: _Body):
     return _SPHERE_CACHE[key][0]
 
 
-def _world_arrays(obstacles, pad: float):
+def _world_arrays(obstacles, pad: float, ignored: np.ndarray):
     """Bounding shapes of the obstacles for the sphere layer: OBBs, capsules, halfspaces,
-    each grown by the padding, with culling spheres."""
+    each grown by the padding, with culling spheres; `ignored` (bodies, obstacles) bool marks
+    body/obstacle pairs never checked."""
     boxes, caps, halves = [], [], []
-    for o in obstacles:
+    order = {"box": [], "cap": [], "hs": []}
+    for k, o in enumerate(obstacles):
         R, t, s = o.pose[:3, :3], o.pose[:3, 3], o.shape
+        kind = "box" if s.kind in ("box", "mesh") else "cap" if s.kind in PRIMITIVE_KINDS else "hs"
+        order[kind].append(k)
         if s.kind == "box":
             boxes.append((t, R, np.asarray(s.size) / 2 + pad))
         elif s.kind == "mesh":
@@ -459,7 +487,10 @@ def _world_arrays(obstacles, pad: float):
     cap_br = np.linalg.norm(cap_b - cap_a, axis=1) / 2 + cap_r
     hs_n = np.array([h[0] for h in halves]).reshape(-1, 3)
     hs_d = np.array([h[1] for h in halves])
-    return (box_c, box_r, box_h, box_c.copy(), box_br, cap_a, cap_b, cap_r, cap_c, cap_br, hs_n, hs_d)
+    columns = order["box"] + order["cap"] + order["hs"]
+    skip = np.ascontiguousarray(ignored[:, columns].astype(np.uint8)).reshape(len(ignored), len(columns))
+    return (box_c, box_r, box_h, box_c.copy(), box_br, cap_a, cap_b, cap_r, cap_c, cap_br, hs_n, hs_d,
+            skip)
 
 
 def _bisection_order(n: int) -> np.ndarray:

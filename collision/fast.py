@@ -10,7 +10,8 @@ Arrays, all float64 unless said (J joints, S spheres, L links):
   links:   joint (L,) int, local (L, 3), radius (L,): a sphere around each link's spheres.
   world:   boxes: center (B, 3), rot (B, 3, 3), half (B, 3); capsules: a (C, 3), b (C, 3),
            radius (C,); halfspaces: normal (H, 3), offset (H,) (inside: n.x <= d);
-           each obstacle also has a bounding sphere (center, radius) for culling.
+           each obstacle also has a bounding sphere (center, radius) for culling;
+           skip (L, B + C + H) uint8: link l never checked against that obstacle.
   pairs:   (P, 3) int: link pairs checked for self collision and the deepest joint both hang
            from; motion of that joint and its ancestors moves the pair rigidly, so a pair's
            spheres are grown only by the relative motion `rel[s, c]` (S, J+1).
@@ -94,7 +95,7 @@ def _dist(a, b):
 @njit(cache=True)
 def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local, l_radius,
                 l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc, box_br, cap_a, cap_b,
-                cap_r, cap_bc, cap_br, hs_n, hs_d, pairs, centers, lcenters):
+                cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers, lcenters):
     """True if the state with joint transforms T is certainly free: spheres grown by
     `inflate` (S,) against the world and by `rel` (S, J+1) against each other."""
     L = l_joint.shape[0]
@@ -105,23 +106,24 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
     for l in range(L):
         lc = lcenters[l]
         lr = l_radius[l] + l_inflate[l]
-        for o in range(box_c.shape[0]):
-            if _dist(lc, box_bc[o]) > lr + box_br[o]:
+        B, C = box_c.shape[0], cap_a.shape[0]
+        for o in range(B):
+            if skip[l, o] or _dist(lc, box_bc[o]) > lr + box_br[o]:
                 continue
             if _box_distance(lc, box_c[o], box_r[o], box_h[o]) > lr:
                 continue
             for s in range(l_first[l], l_last[l]):
                 if _box_distance(centers[s], box_c[o], box_r[o], box_h[o]) <= s_radius[s] + inflate[s]:
                     return False
-        for o in range(cap_a.shape[0]):
-            if _dist(lc, cap_bc[o]) > lr + cap_br[o]:
+        for o in range(C):
+            if skip[l, B + o] or _dist(lc, cap_bc[o]) > lr + cap_br[o]:
                 continue
             for s in range(l_first[l], l_last[l]):
                 if _segment_distance(centers[s], cap_a[o], cap_b[o]) <= s_radius[s] + inflate[s] + cap_r[o]:
                     return False
         for o in range(hs_n.shape[0]):
             n = hs_n[o]
-            if lc[0] * n[0] + lc[1] * n[1] + lc[2] * n[2] - hs_d[o] > lr:
+            if skip[l, B + C + o] or lc[0] * n[0] + lc[1] * n[1] + lc[2] * n[2] - hs_d[o] > lr:
                 continue
             for s in range(l_first[l], l_last[l]):
                 c = centers[s]
@@ -141,7 +143,7 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
 @njit(cache=True)
 def _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local, l_radius,
                     l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc, box_br, cap_a,
-                    cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, pairs, centers, lcenters, flags):
+                    cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers, lcenters, flags):
     """Like _state_free, but marks every link (flags[l]) that may touch the world and every
     pair (flags[L + p]) that may touch, instead of stopping at the first."""
     L = l_joint.shape[0]
@@ -156,16 +158,17 @@ def _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint
         for s in range(l_first[l], l_last[l]):
             r = s_radius[s] + inflate[s]
             c = centers[s]
-            for o in range(box_c.shape[0]):
-                if _dist(c, box_bc[o]) <= r + box_br[o] and \
+            B, C = box_c.shape[0], cap_a.shape[0]
+            for o in range(B):
+                if not skip[l, o] and _dist(c, box_bc[o]) <= r + box_br[o] and \
                         _box_distance(c, box_c[o], box_r[o], box_h[o]) <= r:
                     flags[l] = 1
-            for o in range(cap_a.shape[0]):
-                if _segment_distance(c, cap_a[o], cap_b[o]) <= r + cap_r[o]:
+            for o in range(C):
+                if not skip[l, B + o] and _segment_distance(c, cap_a[o], cap_b[o]) <= r + cap_r[o]:
                     flags[l] = 1
             for o in range(hs_n.shape[0]):
                 n = hs_n[o]
-                if c[0] * n[0] + c[1] * n[1] + c[2] * n[2] - hs_d[o] <= r:
+                if not skip[l, B + C + o] and c[0] * n[0] + c[1] * n[1] + c[2] * n[2] - hs_d[o] <= r:
                     flags[l] = 1
             if flags[l]:
                 break
@@ -199,7 +202,7 @@ def _link_max(values, s_link, out):
 @njit(cache=True)
 def states_free(Q, inflate, parent, placement, axis, prismatic, s_joint, s_local, s_radius, s_link,
                 l_joint, l_local, l_radius, l_first, l_last, box_c, box_r, box_h, box_bc, box_br,
-                cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, pairs, out):
+                cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, out):
     """out[i] = True if state Q[i] is certainly free with spheres grown by inflate (S,) m."""
     J = parent.shape[0]
     T = np.empty((J, 4, 4))
@@ -225,7 +228,7 @@ def states_free(Q, inflate, parent, placement, axis, prismatic, s_joint, s_local
 @njit(cache=True)
 def states_flags(Q, parent, placement, axis, prismatic, s_joint, s_local, s_radius, s_link,
                  l_joint, l_local, l_radius, l_first, l_last, box_c, box_r, box_h, box_bc, box_br,
-                 cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, pairs, flags):
+                 cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, flags):
     """flags[i] (L + P,) for each state Q[i]: links that may touch the world, pairs that may
     touch (all zero: certainly free). Spheres are not grown."""
     J = parent.shape[0]
@@ -240,20 +243,20 @@ def states_flags(Q, parent, placement, axis, prismatic, s_joint, s_local, s_radi
         _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
         if _state_free(T, s_joint, s_local, s_radius, s_link, zero_s, rel, l_joint, l_local,
                        l_radius, zero_l, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc,
-                       box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, pairs, centers,
+                       box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers,
                        lcenters):
             flags[i, :] = 0
         else:
             _state_failures(T, s_joint, s_local, s_radius, s_link, zero_s, rel, l_joint, l_local,
                             l_radius, zero_l, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc,
-                            box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, pairs,
+                            box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs,
                             centers, lcenters, flags[i])
 
 
 @njit(cache=True)
 def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, parent, placement, axis, prismatic, s_joint, s_local,
                    s_radius, s_link, l_joint, l_local, l_radius, l_first, l_last, box_c, box_r,
-                   box_h, box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, pairs):
+                   box_h, box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs):
     """Certify pieces of the straight motion qa -> qb with the sphere model.
 
     A piece centred at edge parameter s (0 at qa, 1 at qb) with half-width w is free if
@@ -307,7 +310,7 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, parent, placement,
         _joint_transforms(q, parent, placement, axis, prismatic, T)
         if _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local,
                        l_radius, l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc,
-                       box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, pairs, centers,
+                       box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers,
                        lcenters):
             continue
         if 2 * w * max_dq > min_step and top + 2 <= stack_s.shape[0]:
@@ -326,7 +329,7 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, parent, placement,
         out[count, 1] = w
         _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local,
                         l_radius, l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc,
-                        box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, pairs, centers,
+                        box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers,
                         lcenters, flags[count])
         count += 1
     return out[:count], flags[:count]

@@ -50,3 +50,12 @@ def test_edges_reported_free_are_free_everywhere(world, checker):
             passed += 1
             assert not dense.path_collides(np.vstack([qa, qb]), 1e-3), (qa, qb)
     assert passed > 10
+
+
+def test_allowed_link_obstacle_pair_is_never_checked():
+    """arm7's base stands on the table (allowed pair): it is neither reported nor the clearance."""
+    world = load_world("arm7_table")
+    checker = CollisionChecker(world)
+    assert frozenset(("arm7_link0", "table")) in world.allowed_collisions
+    c = checker.clearance(world.configurations["ready"])
+    assert {c.first, c.second} != {"arm7_link0", "table"} and c.distance > 0.005

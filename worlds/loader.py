@@ -106,7 +106,8 @@ def _load_world_file(path_str: str, _mtime_ns: int) -> World:
     allowed = set()
     for pair in robot_data.get("allowed_collisions", []):
         if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(p, str) for p in pair)):
-            raise WorldFileError(f"{path}: robot.allowed_collisions entry {pair!r} must be two names")
+            raise WorldFileError(f"{path}: robot.allowed_collisions entry {pair!r} must be two names "
+                                 "(links, attached objects or obstacles)")
         allowed.add(frozenset(pair))
     padding = number(data, "padding", f"{path}: ", default=0.0)
     if padding < 0:
