@@ -12,11 +12,10 @@ from ompl import util as ou
 
 from collision import CollisionChecker
 from planner.options import PlannerOptions
+from planner.registry import PLANNERS
 from worlds.errors import PlanningFailed, PlanningTimedOut
 
 ou.setLogLevel(ou.LOG_NONE)
-
-_PLANNERS = {"rrtconnect": og.RRTConnect}
 
 
 @dataclass(frozen=True)
@@ -88,12 +87,23 @@ def plan(checker: CollisionChecker, start: np.ndarray, goal: np.ndarray,
         start_state[k] = float(start[k])
         goal_state[k] = float(goal[k])
     pdef.setStartAndGoalStates(start_state, goal_state)
-    planner = _PLANNERS[options.type](si)
+    spec = PLANNERS[options.type]
+    if spec.optimizing:
+        pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    planner = spec.cls(si)
+    for key, value in options.params.items():
+        setter, kind = spec.params[key]
+        getattr(planner, setter)(kind(value))
     planner.setProblemDefinition(pdef)
     planner.setup()
 
     t0 = time.perf_counter()
-    status = planner.solve(options.time_limit)
+    if spec.optimizing and options.stop_on_first_solution:
+        status = planner.solve(ob.plannerOrTerminationCondition(
+            ob.timedPlannerTerminationCondition(options.time_limit),
+            ob.exactSolnPlannerTerminationCondition(pdef)))
+    else:
+        status = planner.solve(options.time_limit)
     planning_time = time.perf_counter() - t0
     status_type = status.getStatus()
     if status_type != ob.PlannerStatus.EXACT_SOLUTION or not pdef.hasExactSolution():

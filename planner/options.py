@@ -4,9 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+from types import MappingProxyType
+
+from planner.registry import PLANNERS
+from worlds.errors import InvalidRequest
 from worlds.options import option, validate
 
-PLANNER_TYPES = ("rrtconnect",)
+PLANNER_TYPES = tuple(PLANNERS)
 
 
 @dataclass(frozen=True)
@@ -19,9 +24,27 @@ class PlannerOptions:
     seed: int | None = option(1, "seed of OMPL's random number generator; null draws one "
                                  "(reported in the response)", minimum=1, maximum=2**31 - 1)
     simplify: bool = option(True, "shorten the path with OMPL's path simplifier")
+    params: dict[str, float] | None = option(None, "planner parameters by name, e.g. "
+                                      "{\"range\": 0.5} (names per planner: see README)")
+    stop_on_first_solution: bool = option(False, "optimizing planners: stop at the first "
+                                                 "solution instead of using the whole time limit")
     resolution: float = option(0.05, "largest joint step between the states an edge check "
                                      "starts from (edges are certified in between)",
                                minimum=1e-4, maximum=0.5, unit="rad")
 
     def __post_init__(self):
         validate(self)
+        spec = PLANNERS[self.type]
+        for key, value in (self.params or {}).items():
+            if key not in spec.params:
+                valid = ", ".join(sorted(spec.params)) or "none"
+                raise InvalidRequest(f"params.{key} is not a parameter of {self.type}; valid: "
+                                     f"{valid}", field=f"params.{key}")
+            kind = spec.params[key][1]
+            ok = isinstance(value, bool) if kind is bool else (
+                not isinstance(value, bool) and isinstance(value, (int, float))
+                and math.isfinite(value) and (kind is float or float(value).is_integer()))
+            if not ok:
+                raise InvalidRequest(f"params.{key} must be {kind.__name__}, got {value!r}",
+                                     field=f"params.{key}")
+        object.__setattr__(self, "params", MappingProxyType(dict(self.params or {})))

@@ -50,7 +50,31 @@ def test_no_path_within_the_time_limit_is_timed_out(world):
 
 
 def test_options_are_validated():
-    with pytest.raises(InvalidRequest, match="type must be one of: rrtconnect"):
+    with pytest.raises(InvalidRequest, match="type must be one of: prm, prmstar"):
         PlannerOptions(type="magic")
     with pytest.raises(InvalidRequest, match="time_limit"):
         PlannerOptions(time_limit=0.0)
+
+
+@pytest.mark.parametrize("planner_type", [t for t in __import__("planner").PLANNER_TYPES])
+def test_every_planner_solves_the_wall_world(world, planner_type):
+    checker = CollisionChecker(world)
+    options = PlannerOptions(type=planner_type, time_limit=0.5, seed=2, stop_on_first_solution=True)
+    result = plan(checker, world.configurations["start"], world.configurations["goal"], options)
+    assert not DenseChecker(world).path_collides(result.path, options.resolution / 10)
+
+
+def test_planner_parameters_are_validated():
+    assert PlannerOptions(type="rrtstar", params={"range": 0.3, "rewire_factor": 1.2}).params["range"] == 0.3
+    with pytest.raises(InvalidRequest, match="valid: range"):
+        PlannerOptions(type="rrtconnect", params={"rewire_factor": 1.0})
+    with pytest.raises(InvalidRequest, match="params.range must be float"):
+        PlannerOptions(type="rrtconnect", params={"range": "far"})
+
+
+def test_every_registered_setter_exists():
+    from planner.registry import PLANNERS
+
+    for spec in PLANNERS.values():
+        for setter, _ in spec.params.values():
+            assert hasattr(spec.cls, setter), (spec.ompl_class, setter)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
 import typing
 from typing import Any
 
@@ -26,11 +27,14 @@ def option(default: Any, doc: str, *, minimum: float | None = None, maximum: flo
 
 def _base_type(tp) -> tuple[type, bool]:
     """(python type, optional) of an annotation like `float`, `int | None`."""
-    args = typing.get_args(tp)
-    if args:
+    optional = False
+    if typing.get_origin(tp) in (typing.Union, types.UnionType):
+        args = typing.get_args(tp)
         non_none = [a for a in args if a is not type(None)]
-        return non_none[0], len(non_none) < len(args)
-    return tp, False
+        tp, optional = non_none[0], len(non_none) < len(args)
+    if typing.get_origin(tp) is dict:
+        tp = dict
+    return tp, optional
 
 
 def validate(obj) -> None:
@@ -58,6 +62,9 @@ def validate(obj) -> None:
         elif tp is str:
             if not isinstance(value, str):
                 raise InvalidRequest(f"{name} must be a string, got {value!r}", field=name)
+        elif tp is dict:
+            if not isinstance(value, dict):
+                raise InvalidRequest(f"{name} must be an object, got {value!r}", field=name)
         meta = f.metadata
         if meta.get("choices") is not None and value not in meta["choices"]:
             valid = ", ".join(map(str, meta["choices"]))
@@ -97,7 +104,7 @@ def from_json(cls, data: Any, prefix: str):
         raise InvalidRequest(f"{prefix}.{e.message}", field=f"{prefix}.{e.field}") from None
 
 
-_JSON_TYPES = {float: "number", int: "integer", bool: "boolean", str: "string"}
+_JSON_TYPES = {float: "number", int: "integer", bool: "boolean", str: "string", dict: "object"}
 
 
 def json_schema(cls) -> dict:

@@ -1,0 +1,61 @@
+"""The OMPL geometric planners zenplan exposes, by request name, with their main parameters.
+
+Each parameter maps to the planner's OMPL setter (OMPL's ParamSet is not usable from the
+2.x bindings); a test checks every setter exists in the installed bindings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ompl import geometric as og
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """An OMPL planner: its class name, whether it optimizes path length (and then uses its
+    whole time limit unless told to stop on the first solution), and its parameters as
+    {request name: (OMPL setter, type)}."""
+
+    ompl_class: str
+    optimizing: bool
+    params: dict[str, tuple[str, type]]
+
+    @property
+    def cls(self):
+        return getattr(og, self.ompl_class)
+
+
+_RANGE = {"range": ("setRange", float)}
+_GOAL_BIAS = {"goal_bias": ("setGoalBias", float)}
+_RRTSTAR = {**_RANGE, **_GOAL_BIAS, "rewire_factor": ("setRewireFactor", float),
+            "delay_cc": ("setDelayCC", bool), "tree_pruning": ("setTreePruning", bool),
+            "prune_threshold": ("setPruneThreshold", float), "k_nearest": ("setKNearest", bool)}
+_FMT = {"num_samples": ("setNumSamples", int), "radius_multiplier": ("setRadiusMultiplier", float),
+        "nearest_k": ("setNearestK", bool), "cache_cc": ("setCacheCC", bool),
+        "heuristics": ("setHeuristics", bool), "extended_fmt": ("setExtendedFMT", bool)}
+_KPIECE = {**_RANGE, "border_fraction": ("setBorderFraction", float),
+           "min_valid_path_fraction": ("setMinValidPathFraction", float)}
+
+PLANNERS: dict[str, PlannerSpec] = {
+    "prm": PlannerSpec("PRM", False, {"max_nearest_neighbors": ("setMaxNearestNeighbors", int)}),
+    "prmstar": PlannerSpec("PRMstar", True, {}),
+    "rrt": PlannerSpec("RRT", False, {**_RANGE, **_GOAL_BIAS}),
+    "rrtconnect": PlannerSpec("RRTConnect", False, dict(_RANGE)),
+    "rrtstar": PlannerSpec("RRTstar", True, _RRTSTAR),
+    "informed_rrtstar": PlannerSpec("InformedRRTstar", True, _RRTSTAR),
+    "sorrtstar": PlannerSpec("SORRTstar", True, _RRTSTAR),
+    "bitstar": PlannerSpec("BITstar", True, {
+        "rewire_factor": ("setRewireFactor", float), "samples_per_batch": ("setSamplesPerBatch", int),
+        "use_k_nearest": ("setUseKNearest", bool), "pruning": ("setPruning", bool),
+        "prune_threshold_fraction": ("setPruneThresholdFraction", float)}),
+    "aorrtc": PlannerSpec("AORRTC", True, dict(_RANGE)),
+    "fmt": PlannerSpec("FMT", True, _FMT),
+    "bfmt": PlannerSpec("BFMT", True, _FMT),
+    "kpiece": PlannerSpec("KPIECE1", False, {
+        **_KPIECE, **_GOAL_BIAS,
+        "failed_expansion_score_factor": ("setFailedExpansionCellScoreFactor", float)}),
+    "bkpiece": PlannerSpec("BKPIECE1", False, {
+        **_KPIECE, "failed_expansion_score_factor": ("setFailedExpansionCellScoreFactor", float)}),
+    "lbkpiece": PlannerSpec("LBKPIECE1", False, dict(_KPIECE)),
+}
