@@ -115,14 +115,19 @@ class CollisionChecker:
             self._obstacles.append(fcl.CollisionObject(fcl_geometry(o.shape, grow),
                                                        fcl.Transform(o.pose[:3, :3], o.pose[:3, 3])))
             self._obstacle_needs_distance.append(pad > 0 and not inflatable(o.shape))
+        # unbounded shapes (halfspaces, planes) crash FCL's AABB tree: they are checked pairwise
+        unbounded = [k for k, o in enumerate(self.world.obstacles) if o.shape.kind in ("halfspace", "plane")]
         self._world_manager = fcl.DynamicAABBTreeCollisionManager()
-        self._world_manager.registerObjects(self._obstacles)
+        self._world_manager.registerObjects([obj for k, obj in enumerate(self._obstacles)
+                                             if k not in unbounded])
         self._world_manager.setup()
         self._distance_obstacles = [k for k, need in enumerate(self._obstacle_needs_distance) if need]
-        # bodies with allowed obstacles are checked pairwise against the others
-        self._partial = [None if not self._ignored[b].any() else
-                         [o for o in range(len(self._obstacles)) if not self._ignored[b, o]]
-                         for b in range(len(self.bodies))]
+        # per body: use the manager (bounded obstacles) and these obstacles pairwise; bodies
+        # with allowed obstacles skip the manager and check every other obstacle pairwise
+        self._use_manager = [not self._ignored[b].any() for b in range(len(self.bodies))]
+        self._pairwise = [unbounded if self._use_manager[b] else
+                          [o for o in range(len(self._obstacles)) if not self._ignored[b, o]]
+                          for b in range(len(self.bodies))]
         self._request = fcl.CollisionRequest()
         self._frames = sorted(set(self._geom_frame))
 
@@ -142,19 +147,19 @@ class CollisionChecker:
         self._place(q)
         request = self._request
         for b in range(len(self.bodies)) if bodies is None else bodies:
-            partial = self._partial[b]
+            pairwise = self._pairwise[b]
             for k in self._body_objects[b]:
                 obj = self._objects[k]
-                if partial is None:
+                if self._use_manager[b]:
                     cdata = fcl.CollisionData(request=request)
                     self._world_manager.collide(obj, cdata, fcl.defaultCollisionCallback)
                     if cdata.result.is_collision:
                         return True
-                elif any(fcl.collide(obj, self._obstacles[o], request, fcl.CollisionResult())
-                         for o in partial):
+                if any(fcl.collide(obj, self._obstacles[o], request, fcl.CollisionResult())
+                       for o in pairwise):
                     return True
                 for o in self._distance_obstacles:
-                    if (partial is None or o in partial) and fcl.distance(
+                    if not self._ignored[b, o] and fcl.distance(
                             obj, self._obstacles[o], fcl.DistanceRequest(),
                             fcl.DistanceResult()) < self.padding:
                         return True
@@ -173,19 +178,17 @@ class CollisionChecker:
         world = {}
         for b in bodies:
             d = np.inf
-            partial = self._partial[b]
             for k in self._body_objects[b]:
                 obj = self._objects[k]
-                if partial is None:
+                if self._use_manager[b]:
                     ddata = fcl.DistanceData()
                     self._world_manager.distance(obj, ddata, fcl.defaultDistanceCallback)
                     d = min(d, ddata.result.min_distance)
-                else:
-                    for o in partial:
-                        d = min(d, fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
-                                                fcl.DistanceResult()))
+                for o in self._pairwise[b]:
+                    d = min(d, fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
+                                            fcl.DistanceResult()))
                 for o in self._distance_obstacles:
-                    if partial is None or o in partial:
+                    if not self._ignored[b, o]:
                         d = min(d, fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
                                                 fcl.DistanceResult()) - self.padding)
             world[b] = d

@@ -200,32 +200,6 @@ def _link_max(values, s_link, out):
 
 
 @njit(cache=True)
-def states_free(Q, inflate, parent, placement, axis, prismatic, s_joint, s_local, s_radius, s_link,
-                l_joint, l_local, l_radius, l_first, l_last, box_c, box_r, box_h, box_bc, box_br,
-                cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, out):
-    """out[i] = True if state Q[i] is certainly free with spheres grown by inflate (S,) m."""
-    J = parent.shape[0]
-    T = np.empty((J, 4, 4))
-    S = s_joint.shape[0]
-    centers = np.empty((S, 3))
-    L = l_joint.shape[0]
-    lcenters = np.empty((L, 3))
-    l_inflate = np.zeros(L)
-    _link_max(inflate, s_link, l_inflate)
-    rel = np.zeros((S, J))
-    for s in range(S):
-        rel[s, :] = inflate[s]
-    l_rel = np.zeros((L, J))
-    _link_max(rel, s_link, l_rel)
-    for i in range(Q.shape[0]):
-        _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
-        out[i] = _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local,
-                             l_radius, l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h,
-                             box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d,
-                             pairs, centers, lcenters)
-
-
-@njit(cache=True)
 def states_flags(Q, parent, placement, axis, prismatic, s_joint, s_local, s_radius, s_link,
                  l_joint, l_local, l_radius, l_first, l_last, box_c, box_r, box_h, box_bc, box_br,
                  cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, flags):

@@ -23,7 +23,8 @@ class PlannerOptions:
                                exclusive_minimum=True, maximum=600.0, unit="s")
     seed: int | None = option(1, "seed of OMPL's random number generator; null draws one "
                                  "(reported in the response)", minimum=1, maximum=2**31 - 1)
-    simplify: bool = option(True, "shorten the path with OMPL's path simplifier")
+    simplify: bool = option(True, "shorten the path with OMPL's path simplifier (vertex "
+                                  "reduction and rope shortcutting)")
     params: dict[str, float] | None = option(None, "planner parameters by name, e.g. "
                                       "{\"range\": 0.5} (names per planner: see README)")
     stop_on_first_solution: bool = option(False, "optimizing planners: stop at the first "

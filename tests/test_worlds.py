@@ -81,3 +81,37 @@ def test_bad_world_files_name_file_and_key(tmp_path, bad, needle):
         load_world(path)
     assert needle in err.value.message
     assert "w.toml" in err.value.message or "missing.urdf" in err.value.message
+
+
+def test_mesh_halfspace_and_quaternion_obstacles(tmp_path):
+    """A mesh file (STL via trimesh), a halfspace floor and a quaternion pose all load and collide."""
+    import trimesh
+
+    from collision import CollisionChecker
+
+    trimesh.creation.box(extents=[0.4, 0.4, 0.4]).export(tmp_path / "crate.stl")
+    text = GOOD.replace('''[configurations]''', '''[[obstacles]]
+name = "crate"
+type = "mesh"
+mesh = "crate.stl"
+scale = 0.5
+xyz = [0.0, 0.0, 1.9]
+quat_xyzw = [0.0, 0.0, 0.3826834, 0.9238795]
+[[obstacles]]
+name = "floor"
+type = "halfspace"
+normal = [0.0, 0.0, 1.0]
+offset = -0.3
+[configurations]''')
+    world = load_world(_write_world(tmp_path, text))
+    crate = world.obstacles[1]
+    assert crate.shape.kind == "mesh" and np.allclose(np.ptp(crate.shape.vertices, axis=0), 0.2)
+    np.testing.assert_allclose(crate.pose[:3, :3] @ [1, 0, 0], [np.cos(np.pi / 4), np.sin(np.pi / 4), 0],
+                               atol=1e-6)
+    checker = CollisionChecker(world)
+    assert checker.is_valid(np.array([0.0, 0.0]))
+    up = np.array([np.pi / 2, 0.0])            # arm straight up: tip at z = 2 inside the crate
+    assert [c.second for c in checker.contacts(up)] == ["crate"] and not checker.is_valid(up)
+    down = np.array([-0.3, 0.0])               # tip at z = -0.59, below the floor
+    assert "floor" in [c.second for c in checker.contacts(down)] and not checker.is_valid(down)
+    assert not checker.check_edge(np.array([0.0, 0.0]), up)
