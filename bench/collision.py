@@ -2,10 +2,11 @@
 
 Usage: python bench/collision.py [--scenes 10] [--states 500] [--edges 200] [--mbm ../shared/mbm]
 
-Prints, per family and over all: median microseconds per state check (one call per state,
-and batched), the fraction of states the sphere layer clears alone, and median
-microseconds per edge check and per interpolated state of an edge (edge length / the
-checker's resolution). Edges join random valid states 0.1 to 1 rad apart (max joint step).
+Prints, per family and over all (medians): microseconds per state check (one call per
+state, and batched), the fraction of states the sphere layer clears alone, microseconds per
+edge check and per interpolated state of an edge (the states at the checker's resolution),
+and the same for the edges the sphere layer certifies without the exact layer. States are
+uniform in the joint limits; edges join random valid states 0.1 to 1 rad apart (max joint step).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     urdf, srdf = args.mbm / "panda" / "panda.urdf", args.mbm / "panda" / "panda.srdf"
     rng = np.random.default_rng(0)
     rows = []
-    total = {"state": [], "batch": [], "free": [], "edge": [], "per_state": []}
+    total = {"state": [], "batch": [], "free": [], "edge": [], "per_state": [], "sphere_edge": []}
     for family in sorted((args.mbm / "problems").iterdir()):
         stats = {k: [] for k in total}
         for request in sorted(family.glob("request*.yaml"))[: args.scenes]:
@@ -54,31 +55,40 @@ def main(argv: list[str] | None = None) -> int:
             valid = checker.check_states(Q)
             stats["batch"].append((time.perf_counter() - t0) * 1e6 / len(Q))
             flags = np.empty((len(Q), len(checker.bodies) + len(checker.checked_pairs)), dtype=np.uint8)
-            fast.states_flags(np.ascontiguousarray(Q), *checker._sphere_args(), flags)
+            fast.states_flags(np.ascontiguousarray(Q), *checker._args, flags)
             stats["free"].append(float((~flags.any(axis=1)).mean()))
             good = Q[valid]
             for _ in range(args.edges):
                 qa = good[rng.integers(len(good))]
                 step = rng.uniform(-1, 1, size=world.robot.dof)
                 qb = np.clip(qa + step / np.abs(step).max() * rng.uniform(0.1, 1.0), lo, hi)
+                n = max(int(np.ceil(np.abs(qb - qa).max() / checker.resolution)), 1)
+                pieces, _ = fast.edge_uncertain(qa, qb, np.arange(n + 1) / n, np.full(n + 1, 0.5 / n),
+                                                np.inf, checker._sweep, *checker._args)
                 t0 = time.perf_counter()
                 checker.check_edge(qa, qb)
                 dt = (time.perf_counter() - t0) * 1e6
+                per_state = dt / (n + 1)
                 stats["edge"].append(dt)
-                stats["per_state"].append(dt / max(np.abs(qb - qa).max() / checker.resolution, 1.0))
+                stats["per_state"].append(per_state)
+                if len(pieces) == 0:
+                    stats["sphere_edge"].append(per_state)
         rows.append((family.name, stats))
         for k in total:
             total[k] += stats[k]
     rows.append(("all", total))
     print(f"resolution {CollisionChecker(world).resolution} rad; {args.scenes} scenes per family, "
           f"{args.states} states and {args.edges} edges per scene")
-    print("| family | state check us (median) | batched us/state | sphere layer clears | "
-          "edge check us (median) | us per interpolated state |")
-    print("|---|---|---|---|---|---|")
+    print("| family | state check us | batched us/state | states the sphere layer clears | "
+          "edge check us | us per interpolated state | edges the spheres clear | "
+          "their us per interpolated state |")
+    print("|---|---|---|---|---|---|---|---|")
     for name, s in rows:
+        cleared = s["sphere_edge"] or [float("nan")]
         print(f"| {name} | {statistics.median(s['state']):.1f} | {statistics.median(s['batch']):.1f} | "
               f"{100 * statistics.mean(s['free']):.0f}% | {statistics.median(s['edge']):.0f} | "
-              f"{statistics.median(s['per_state']):.1f} |")
+              f"{statistics.median(s['per_state']):.1f} | "
+              f"{100 * len(s['sphere_edge']) / len(s['edge']):.0f}% | {statistics.median(cleared):.1f} |")
     return 0
 
 

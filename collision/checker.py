@@ -250,6 +250,8 @@ class CollisionChecker:
                 np.array([frame.parentJoint]), np.array([reach]))[0])
         self._body_sweep = body_reach
         self._world_arrays = _world_arrays(self.world.obstacles, self.padding, self._ignored)
+        self._one_state = np.zeros((1, model.nq))
+        self._one_flags = np.zeros((1, len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
         joints = [model.frames[b.frame].parentJoint for b in self.bodies]
         self._pair_joint = [_common_ancestor(model, joints[i], joints[j]) for i, j in self.checked_pairs]
         self._pairs = np.array([(i, j, c) for (i, j), c in zip(self.checked_pairs, self._pair_joint)],
@@ -276,7 +278,9 @@ class CollisionChecker:
                 j = int(parent[j])
         return out
 
-    def _sphere_args(self):
+    @cached_property
+    def _args(self) -> tuple:
+        """The sphere-layer arrays, in the order the kernels of collision/fast.py take them."""
         parent, placement, axis, prismatic = self._chain
         return (parent, placement, axis, prismatic, self._s_joint, self._s_local, self._s_radius,
                 self._s_link, *self._links, *self._world_arrays, self._pairs)
@@ -293,14 +297,20 @@ class CollisionChecker:
 
     def is_valid(self, q: np.ndarray) -> bool:
         """True if q (dof,) rad is within joint limits and collision-free."""
-        return bool(self.check_states(np.asarray(q, dtype=float)[None, :])[0])
+        q = np.asarray(q, dtype=float)
+        if (q < self.robot.lower).any() or (q > self.robot.upper).any():
+            return False
+        self._one_state[0] = q
+        fast.states_flags(self._one_state, *self._args, self._one_flags)
+        flags = self._one_flags[0]
+        return not flags.any() or not self._exact_collides(q, *self._split(flags))
 
     def check_states(self, Q: np.ndarray) -> np.ndarray:
         """(N,) bool validity of the states Q (N, dof)."""
         Q = np.ascontiguousarray(Q, dtype=float)
         ok = np.all((Q >= self.robot.lower) & (Q <= self.robot.upper), axis=1)
         flags = np.empty((len(Q), len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
-        fast.states_flags(Q, *self._sphere_args(), flags)
+        fast.states_flags(Q, *self._args, flags)
         for i in np.flatnonzero(ok & flags.any(axis=1)):
             ok[i] = not self._exact_collides(Q[i], *self._split(flags[i]))
         return ok
@@ -319,7 +329,7 @@ class CollisionChecker:
         dq = np.abs(qb - qa)
         n = max(int(np.ceil(dq.max() / self.resolution)), 1)
         pieces, flags = fast.edge_uncertain(qa, qb, np.arange(n + 1) / n, np.full(n + 1, 0.5 / n),
-                                            np.inf, self._sweep, *self._sphere_args())
+                                            np.inf, self._sweep, *self._args)
         if len(pieces) == 0:
             return True
         # reject early: exact collision at the centre of any piece the spheres left
@@ -327,7 +337,7 @@ class CollisionChecker:
             if self._exact_collides(qa + pieces[k, 0] * (qb - qa), *self._split(flags[k])):
                 return False
         refined, flags = fast.edge_uncertain(qa, qb, pieces[:, 0].copy(), pieces[:, 1].copy(),
-                                             SPHERE_MIN_STEP, self._sweep, *self._sphere_args())
+                                             SPHERE_MIN_STEP, self._sweep, *self._args)
         return all(self._certify(qa, qb, dq, s, w, *self._split(f))
                    for (s, w), f in zip(refined, flags))
 

@@ -25,19 +25,30 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True)
+def _compose(A, B, out):
+    """out = A @ B for 4x4 rigid transforms (hand-written: numba's @ goes through BLAS)."""
+    for i in range(3):
+        for j in range(4):
+            out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+        out[i, 3] += A[i, 3]
+    out[3, 0] = 0.0
+    out[3, 1] = 0.0
+    out[3, 2] = 0.0
+    out[3, 3] = 1.0
+
+
+@njit(cache=True)
 def _joint_transforms(q, parent, placement, axis, prismatic, out):
+    """out[j] = pose of joint j's frame in the world at q (out[0]: identity)."""
     out[0] = np.eye(4)
     motion = np.eye(4)
+    tmp = np.empty((4, 4))
     for j in range(1, parent.shape[0]):
         x = q[j - 1]
-        motion[:] = 0.0
-        motion[3, 3] = 1.0
         ax, ay, az = axis[j, 0], axis[j, 1], axis[j, 2]
         if prismatic[j]:
-            motion[0, 0] = 1.0
-            motion[1, 1] = 1.0
-            motion[2, 2] = 1.0
+            motion[:3, :3] = np.eye(3)
             motion[0, 3] = ax * x
             motion[1, 3] = ay * x
             motion[2, 3] = az * x
@@ -53,7 +64,11 @@ def _joint_transforms(q, parent, placement, axis, prismatic, out):
             motion[2, 0] = az * ax * t - ay * s
             motion[2, 1] = az * ay * t + ax * s
             motion[2, 2] = c + az * az * t
-        out[j] = out[parent[j]] @ placement[j] @ motion
+            motion[0, 3] = 0.0
+            motion[1, 3] = 0.0
+            motion[2, 3] = 0.0
+        _compose(out[parent[j]], placement[j], tmp)
+        _compose(tmp, motion, out[j])
 
 
 @njit(cache=True)
@@ -113,7 +128,9 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
             if _box_distance(lc, box_c[o], box_r[o], box_h[o]) > lr:
                 continue
             for s in range(l_first[l], l_last[l]):
-                if _box_distance(centers[s], box_c[o], box_r[o], box_h[o]) <= s_radius[s] + inflate[s]:
+                r = s_radius[s] + inflate[s]
+                if _dist(centers[s], box_bc[o]) <= r + box_br[o] and \
+                        _box_distance(centers[s], box_c[o], box_r[o], box_h[o]) <= r:
                     return False
         for o in range(C):
             if skip[l, B + o] or _dist(lc, cap_bc[o]) > lr + cap_br[o]:
@@ -133,9 +150,13 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
         la, lb, c = pairs[p, 0], pairs[p, 1], pairs[p, 2]
         if _dist(lcenters[la], lcenters[lb]) > l_radius[la] + l_rel[la, c] + l_radius[lb] + l_rel[lb, c]:
             continue
+        reach_b = l_radius[lb] + l_rel[lb, c]
         for sa in range(l_first[la], l_last[la]):
+            ra = s_radius[sa] + rel[sa, c]
+            if _dist(centers[sa], lcenters[lb]) > ra + reach_b:
+                continue
             for sb in range(l_first[lb], l_last[lb]):
-                if _dist(centers[sa], centers[sb]) <= s_radius[sa] + rel[sa, c] + s_radius[sb] + rel[sb, c]:
+                if _dist(centers[sa], centers[sb]) <= ra + s_radius[sb] + rel[sb, c]:
                     return False
     return True
 
@@ -177,9 +198,13 @@ def _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint
         flags[L + p] = 0
         if _dist(lcenters[la], lcenters[lb]) > l_radius[la] + l_rel[la, cj] + l_radius[lb] + l_rel[lb, cj]:
             continue
+        reach_b = l_radius[lb] + l_rel[lb, cj]
         for sa in range(l_first[la], l_last[la]):
+            ra = s_radius[sa] + rel[sa, cj]
+            if _dist(centers[sa], lcenters[lb]) > ra + reach_b:
+                continue
             for sb in range(l_first[lb], l_last[lb]):
-                if _dist(centers[sa], centers[sb]) <= s_radius[sa] + rel[sa, cj] + s_radius[sb] + rel[sb, cj]:
+                if _dist(centers[sa], centers[sb]) <= ra + s_radius[sb] + rel[sb, cj]:
                     flags[L + p] = 1
                     break
             if flags[L + p]:
