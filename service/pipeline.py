@@ -20,6 +20,8 @@ from service.request import PlanRequest, WorldSpec, parse_request, request_id_of
 from service.response import PlanResponse
 from timing import time_parameterize
 from worlds import World, load_world
+from worlds.erd import PREFIX as ERD_PREFIX
+from worlds.erd import erd_paths
 from worlds.loader import attachment_from
 from worlds.moveit import load_moveit_request, moveit_world
 from worlds.payload import attach
@@ -113,6 +115,9 @@ def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray]:
     if request.moveit_request is not None:
         problem = load_moveit_request(Path(request.moveit_request))
     spec = request.world
+    if isinstance(spec, str) and spec.startswith(ERD_PREFIX):
+        urdf, srdf = erd_paths(spec[len(ERD_PREFIX):])
+        spec = WorldSpec(urdf=str(urdf), srdf=str(srdf) if srdf else None)
     if isinstance(spec, WorldSpec):
         group = spec.group or (problem.group if problem else None)
         values = problem.start if problem else (request.start if isinstance(request.start, dict) else None)

@@ -1,0 +1,36 @@
+"""Robots from the optional `example-robot-data` package, by name: `erd:panda`, `erd:ur5`, ...
+
+The package ships URDF/SRDF files (and meshes) under its data prefix; install it with
+`pip install 'zenplan[robots]'`.
+"""
+
+from __future__ import annotations
+
+from importlib import metadata
+from pathlib import Path
+
+from worlds.errors import UnknownWorld
+
+# name -> (description folder, URDF, SRDF or None)
+ERD_ROBOTS = {
+    "panda": ("panda_description", "panda.urdf", "panda.srdf"),
+    "ur3": ("ur_description", "ur3_robot.urdf", None),
+    "ur5": ("ur_description", "ur5_robot.urdf", "ur5.srdf"),
+    "ur10": ("ur_description", "ur10_robot.urdf", None),
+}
+PREFIX = "erd:"
+
+
+def erd_paths(name: str) -> tuple[Path, Path | None]:
+    """URDF and SRDF paths of an example-robot-data robot, e.g. erd_paths('ur5')."""
+    if name not in ERD_ROBOTS:
+        raise UnknownWorld(f"unknown example-robot-data robot {name!r}; known: "
+                           f"{', '.join(PREFIX + n for n in ERD_ROBOTS)}", field="world")
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        raise UnknownWorld(f"{PREFIX}{name} needs the example-robot-data package: "
+                           "pip install 'zenplan[robots]'", field="world") from None
+    robots = Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
+    folder, urdf, srdf = ERD_ROBOTS[name]
+    return robots / folder / "urdf" / urdf, (robots / folder / "srdf" / srdf) if srdf else None
