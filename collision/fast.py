@@ -78,6 +78,15 @@ def _point(T, local, out):
 
 
 @njit(cache=True)
+def _place_spheres(T, s_joint, s_local, l_joint, l_local, centers, lcenters):
+    """World centres of every sphere and of every link's bounding sphere."""
+    for l in range(l_joint.shape[0]):
+        _point(T[l_joint[l]], l_local[l], lcenters[l])
+    for s in range(s_joint.shape[0]):
+        _point(T[s_joint[s]], s_local[s], centers[s])
+
+
+@njit(cache=True)
 def _box_distance(p, center, rot, half):
     """Distance from point p to an oriented box (0 inside)."""
     d2 = 0.0
@@ -114,10 +123,7 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
     """True if the state with joint transforms T is certainly free: spheres grown by
     `inflate` (S,) against the world and by `rel` (S, J+1) against each other."""
     L = l_joint.shape[0]
-    for l in range(L):
-        _point(T[l_joint[l]], l_local[l], lcenters[l])
-    for s in range(s_joint.shape[0]):
-        _point(T[s_joint[s]], s_local[s], centers[s])
+    _place_spheres(T, s_joint, s_local, l_joint, l_local, centers, lcenters)
     for l in range(L):
         lc = lcenters[l]
         lr = l_radius[l] + l_inflate[l]
@@ -147,18 +153,26 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
                 if c[0] * n[0] + c[1] * n[1] + c[2] * n[2] - hs_d[o] <= s_radius[s] + inflate[s]:
                     return False
     for p in range(pairs.shape[0]):
-        la, lb, c = pairs[p, 0], pairs[p, 1], pairs[p, 2]
-        if _dist(lcenters[la], lcenters[lb]) > l_radius[la] + l_rel[la, c] + l_radius[lb] + l_rel[lb, c]:
-            continue
-        reach_b = l_radius[lb] + l_rel[lb, c]
-        for sa in range(l_first[la], l_last[la]):
-            ra = s_radius[sa] + rel[sa, c]
-            if _dist(centers[sa], lcenters[lb]) > ra + reach_b:
-                continue
-            for sb in range(l_first[lb], l_last[lb]):
-                if _dist(centers[sa], centers[sb]) <= ra + s_radius[sb] + rel[sb, c]:
-                    return False
+        if _pair_may_touch(pairs[p, 0], pairs[p, 1], pairs[p, 2], s_radius, rel, l_radius, l_rel,
+                           l_first, l_last, centers, lcenters):
+            return False
     return True
+
+
+@njit(cache=True)
+def _pair_may_touch(la, lb, c, s_radius, rel, l_radius, l_rel, l_first, l_last, centers, lcenters):
+    """True unless links la and lb, grown by their motion relative to joint c, are apart."""
+    reach_b = l_radius[lb] + l_rel[lb, c]
+    if _dist(lcenters[la], lcenters[lb]) > l_radius[la] + l_rel[la, c] + reach_b:
+        return False
+    for sa in range(l_first[la], l_last[la]):
+        ra = s_radius[sa] + rel[sa, c]
+        if _dist(centers[sa], lcenters[lb]) > ra + reach_b:
+            continue
+        for sb in range(l_first[lb], l_last[lb]):
+            if _dist(centers[sa], centers[sb]) <= ra + s_radius[sb] + rel[sb, c]:
+                return True
+    return False
 
 
 @njit(cache=True)
@@ -168,10 +182,7 @@ def _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint
     """Like _state_free, but marks every link (flags[l]) that may touch the world and every
     pair (flags[L + p]) that may touch, instead of stopping at the first."""
     L = l_joint.shape[0]
-    for l in range(L):
-        _point(T[l_joint[l]], l_local[l], lcenters[l])
-    for s in range(s_joint.shape[0]):
-        _point(T[s_joint[s]], s_local[s], centers[s])
+    _place_spheres(T, s_joint, s_local, l_joint, l_local, centers, lcenters)
     for l in range(L):
         flags[l] = 0
         lc = lcenters[l]
@@ -194,21 +205,8 @@ def _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint
             if flags[l]:
                 break
     for p in range(pairs.shape[0]):
-        la, lb, cj = pairs[p, 0], pairs[p, 1], pairs[p, 2]
-        flags[L + p] = 0
-        if _dist(lcenters[la], lcenters[lb]) > l_radius[la] + l_rel[la, cj] + l_radius[lb] + l_rel[lb, cj]:
-            continue
-        reach_b = l_radius[lb] + l_rel[lb, cj]
-        for sa in range(l_first[la], l_last[la]):
-            ra = s_radius[sa] + rel[sa, cj]
-            if _dist(centers[sa], lcenters[lb]) > ra + reach_b:
-                continue
-            for sb in range(l_first[lb], l_last[lb]):
-                if _dist(centers[sa], centers[sb]) <= ra + s_radius[sb] + rel[sb, cj]:
-                    flags[L + p] = 1
-                    break
-            if flags[L + p]:
-                break
+        flags[L + p] = _pair_may_touch(pairs[p, 0], pairs[p, 1], pairs[p, 2], s_radius, rel,
+                                       l_radius, l_rel, l_first, l_last, centers, lcenters)
 
 
 @njit(cache=True)
