@@ -22,7 +22,7 @@ import pinocchio as pin
 from collision import fast
 from collision.shapes import bounding_radius, fcl_geometry, inflatable
 from collision.spheres import link_spheres
-from worlds.model import PRIMITIVE_KINDS, Placed, Shape, World
+from worlds.model import PRIMITIVE_KINDS, Placed, World
 
 # an edge piece is given to the exact layer when its largest joint step is below this (rad)
 SPHERE_MIN_STEP = 0.02
@@ -242,10 +242,11 @@ class CollisionChecker:
                        np.array(l_first, dtype=np.int64), np.array(l_last, dtype=np.int64))
         self._sweep = self._sweep_bounds(self._s_joint, np.linalg.norm(self._s_local, axis=1) + self._s_radius)
         body_reach = np.zeros((len(self.bodies), J))
-        for k, (b, fid, local) in enumerate(zip(self._geom_body, self._geom_frame, self._geom_local)):
+        shapes = [g.shape for body in self.bodies for g in body.geometries]
+        for b, fid, local, shape in zip(self._geom_body, self._geom_frame, self._geom_local, shapes):
             frame = model.frames[fid]
             M = frame.placement * local
-            reach = np.linalg.norm(M.translation) + bounding_radius(self._shape_of(k))
+            reach = np.linalg.norm(M.translation) + bounding_radius(shape)
             body_reach[b] = np.maximum(body_reach[b], self._sweep_bounds(
                 np.array([frame.parentJoint]), np.array([reach]))[0])
         self._body_sweep = body_reach
@@ -256,13 +257,6 @@ class CollisionChecker:
         self._pair_joint = [_common_ancestor(model, joints[i], joints[j]) for i, j in self.checked_pairs]
         self._pairs = np.array([(i, j, c) for (i, j), c in zip(self.checked_pairs, self._pair_joint)],
                                dtype=np.int64).reshape(-1, 3)
-
-    @cached_property
-    def _shapes(self) -> list[Shape]:
-        return [g.shape for body in self.bodies for g in body.geometries]
-
-    def _shape_of(self, k: int) -> Shape:
-        return self._shapes[k]
 
     def _sweep_bounds(self, joints: np.ndarray, local_reach: np.ndarray) -> np.ndarray:
         """(n, J): for items carried by `joints` whose points lie within `local_reach` m of that
@@ -275,6 +269,8 @@ class CollisionChecker:
             while j > 0:
                 out[n, j] = 1.0 if prismatic[j] else dist
                 dist += np.linalg.norm(placement[j][:3, 3])
+                if prismatic[j]:  # the joint's own travel moves the item away from the axes above
+                    dist += max(abs(self.robot.lower[j - 1]), abs(self.robot.upper[j - 1]))
                 j = int(parent[j])
         return out
 
