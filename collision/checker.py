@@ -387,6 +387,14 @@ class CollisionChecker:
                 found.append(Contact(self.bodies[i].name, self.bodies[j].name))
         return list(dict.fromkeys(found))
 
+    @cached_property
+    def _unpadded_obstacles(self) -> list[fcl.CollisionObject]:
+        """The obstacles without padding (clearance subtracts the padding itself)."""
+        if self.padding == 0:
+            return self._obstacles
+        return [fcl.CollisionObject(fcl_geometry(o.shape), fcl.Transform(o.pose[:3, :3], o.pose[:3, 3]))
+                for o in self.world.obstacles]
+
     def clearance(self, q: np.ndarray) -> Clearance:
         """Minimum distance from the robot to the world (padding subtracted) and between
         checked body pairs at q, with the pair."""
@@ -395,11 +403,9 @@ class CollisionChecker:
         best = Clearance(np.inf, "", "")
         for k, obj in enumerate(self._objects):
             body = self.bodies[self._geom_body[k]].name
-            for o, (name, obstacle) in enumerate(zip(self._obstacle_names, self.world.obstacles)):
+            for o, (name, exact) in enumerate(zip(self._obstacle_names, self._unpadded_obstacles)):
                 if self._ignored[self._geom_body[k], o]:
                     continue
-                exact = fcl.CollisionObject(fcl_geometry(obstacle.shape),
-                                            fcl.Transform(obstacle.pose[:3, :3], obstacle.pose[:3, 3]))
                 d = _signed_distance(obj, exact) - self.padding
                 if d < best.distance:
                     best = Clearance(float(d), body, name)
