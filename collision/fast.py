@@ -14,7 +14,7 @@ Arrays, all float64 unless said (J joints, S spheres, L links):
            skip (L, B + C + H) uint8: link l never checked against that obstacle.
   pairs:   (P, 3) int: link pairs checked for self collision and the deepest joint both hang
            from; motion of that joint and its ancestors moves the pair rigidly, so a pair's
-           spheres are grown only by the relative motion `rel[s, c]` (S, J+1).
+           spheres are grown only by the motion of the joints deeper than c.
 A state is "free" when every sphere, grown by its inflation, clears every obstacle
 and every checked pair; anything else is "uncertain" and goes to the exact layer.
 """
@@ -117,16 +117,17 @@ def _dist(a, b):
 
 
 @njit(cache=True)
-def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local, l_radius,
-                l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc, box_br, cap_a, cap_b,
+def _state_free(T, s_joint, s_local, s_radius, s_link, below, w, l_joint, l_local, l_radius,
+                l_below, l_first, l_last, box_c, box_r, box_h, box_bc, box_br, cap_a, cap_b,
                 cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers, lcenters):
-    """True if the state with joint transforms T is certainly free: spheres grown by
-    `inflate` (S,) against the world and by `rel` (S, J+1) against each other."""
+    """True if the state with joint transforms T is certainly free. Spheres are grown by
+    w * below[s, c]: the farthest they move within a piece through joints deeper than c
+    (c = 0, every joint, against the world); links likewise by w * l_below[l, c]."""
     L = l_joint.shape[0]
     _place_spheres(T, s_joint, s_local, l_joint, l_local, centers, lcenters)
     for l in range(L):
         lc = lcenters[l]
-        lr = l_radius[l] + l_inflate[l]
+        lr = l_radius[l] + w * l_below[l, 0]
         B, C = box_c.shape[0], cap_a.shape[0]
         for o in range(B):
             if skip[l, o] or _dist(lc, box_bc[o]) > lr + box_br[o]:
@@ -134,7 +135,7 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
             if _box_distance(lc, box_c[o], box_r[o], box_h[o]) > lr:
                 continue
             for s in range(l_first[l], l_last[l]):
-                r = s_radius[s] + inflate[s]
+                r = s_radius[s] + w * below[s, 0]
                 if _dist(centers[s], box_bc[o]) <= r + box_br[o] and \
                         _box_distance(centers[s], box_c[o], box_r[o], box_h[o]) <= r:
                     return False
@@ -142,7 +143,7 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
             if skip[l, B + o] or _dist(lc, cap_bc[o]) > lr + cap_br[o]:
                 continue
             for s in range(l_first[l], l_last[l]):
-                if _segment_distance(centers[s], cap_a[o], cap_b[o]) <= s_radius[s] + inflate[s] + cap_r[o]:
+                if _segment_distance(centers[s], cap_a[o], cap_b[o]) <= s_radius[s] + w * below[s, 0] + cap_r[o]:
                     return False
         for o in range(hs_n.shape[0]):
             n = hs_n[o]
@@ -150,34 +151,35 @@ def _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_
                 continue
             for s in range(l_first[l], l_last[l]):
                 c = centers[s]
-                if c[0] * n[0] + c[1] * n[1] + c[2] * n[2] - hs_d[o] <= s_radius[s] + inflate[s]:
+                if c[0] * n[0] + c[1] * n[1] + c[2] * n[2] - hs_d[o] <= s_radius[s] + w * below[s, 0]:
                     return False
     for p in range(pairs.shape[0]):
-        if _pair_may_touch(pairs[p, 0], pairs[p, 1], pairs[p, 2], s_radius, rel, l_radius, l_rel,
-                           l_first, l_last, centers, lcenters):
+        if _pair_may_touch(pairs[p, 0], pairs[p, 1], pairs[p, 2], s_radius, below, w, l_radius,
+                           l_below, l_first, l_last, centers, lcenters):
             return False
     return True
 
 
 @njit(cache=True)
-def _pair_may_touch(la, lb, c, s_radius, rel, l_radius, l_rel, l_first, l_last, centers, lcenters):
+def _pair_may_touch(la, lb, c, s_radius, below, w, l_radius, l_below, l_first, l_last, centers,
+                    lcenters):
     """True unless links la and lb, grown by their motion relative to joint c, are apart."""
-    reach_b = l_radius[lb] + l_rel[lb, c]
-    if _dist(lcenters[la], lcenters[lb]) > l_radius[la] + l_rel[la, c] + reach_b:
+    reach_b = l_radius[lb] + w * l_below[lb, c]
+    if _dist(lcenters[la], lcenters[lb]) > l_radius[la] + w * l_below[la, c] + reach_b:
         return False
     for sa in range(l_first[la], l_last[la]):
-        ra = s_radius[sa] + rel[sa, c]
+        ra = s_radius[sa] + w * below[sa, c]
         if _dist(centers[sa], lcenters[lb]) > ra + reach_b:
             continue
         for sb in range(l_first[lb], l_last[lb]):
-            if _dist(centers[sa], centers[sb]) <= ra + s_radius[sb] + rel[sb, c]:
+            if _dist(centers[sa], centers[sb]) <= ra + s_radius[sb] + w * below[sb, c]:
                 return True
     return False
 
 
 @njit(cache=True)
-def _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local, l_radius,
-                    l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc, box_br, cap_a,
+def _state_failures(T, s_joint, s_local, s_radius, s_link, below, w, l_joint, l_local, l_radius,
+                    l_below, l_first, l_last, box_c, box_r, box_h, box_bc, box_br, cap_a,
                     cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers, lcenters, flags):
     """Like _state_free, but marks every link (flags[l]) that may touch the world and every
     pair (flags[L + p]) that may touch, instead of stopping at the first."""
@@ -185,10 +187,8 @@ def _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint
     _place_spheres(T, s_joint, s_local, l_joint, l_local, centers, lcenters)
     for l in range(L):
         flags[l] = 0
-        lc = lcenters[l]
-        lr = l_radius[l] + l_inflate[l]
         for s in range(l_first[l], l_last[l]):
-            r = s_radius[s] + inflate[s]
+            r = s_radius[s] + w * below[s, 0]
             c = centers[s]
             B, C = box_c.shape[0], cap_a.shape[0]
             for o in range(B):
@@ -205,21 +205,18 @@ def _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint
             if flags[l]:
                 break
     for p in range(pairs.shape[0]):
-        flags[L + p] = _pair_may_touch(pairs[p, 0], pairs[p, 1], pairs[p, 2], s_radius, rel,
-                                       l_radius, l_rel, l_first, l_last, centers, lcenters)
+        flags[L + p] = _pair_may_touch(pairs[p, 0], pairs[p, 1], pairs[p, 2], s_radius, below, w,
+                                       l_radius, l_below, l_first, l_last, centers, lcenters)
 
 
 @njit(cache=True)
 def _link_max(values, s_link, out):
-    """out[l] = max over the spheres of link l of values[s] (rows of a 1-D or 2-D array)."""
+    """out[l, c] = max over the spheres s of link l of values[s, c]."""
     out[:] = 0.0
     for s in range(s_link.shape[0]):
         l = s_link[s]
-        if values.ndim == 1:
-            out[l] = max(out[l], values[s])
-        else:
-            for c in range(values.shape[1]):
-                out[l, c] = max(out[l, c], values[s, c])
+        for c in range(values.shape[1]):
+            out[l, c] = max(out[l, c], values[s, c])
 
 
 @njit(cache=True)
@@ -234,18 +231,17 @@ def states_flags(Q, parent, placement, axis, prismatic, s_joint, s_local, s_radi
     L = l_joint.shape[0]
     centers = np.empty((S, 3))
     lcenters = np.empty((L, 3))
-    zero_s, zero_l = np.zeros(S), np.zeros(L)
-    rel, l_rel = np.zeros((S, J)), np.zeros((L, J))
+    below, l_below = np.zeros((S, J)), np.zeros((L, J))
     for i in range(Q.shape[0]):
         _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
-        if _state_free(T, s_joint, s_local, s_radius, s_link, zero_s, rel, l_joint, l_local,
-                       l_radius, zero_l, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc,
+        if _state_free(T, s_joint, s_local, s_radius, s_link, below, 0.0, l_joint, l_local,
+                       l_radius, l_below, l_first, l_last, box_c, box_r, box_h, box_bc,
                        box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers,
                        lcenters):
             flags[i, :] = 0
         else:
-            _state_failures(T, s_joint, s_local, s_radius, s_link, zero_s, rel, l_joint, l_local,
-                            l_radius, zero_l, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc,
+            _state_failures(T, s_joint, s_local, s_radius, s_link, below, 0.0, l_joint, l_local,
+                            l_radius, l_below, l_first, l_last, box_c, box_r, box_h, box_bc,
                             box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs,
                             centers, lcenters, flags[i])
 
@@ -277,10 +273,8 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, parent, placement,
             below[s, j] = acc
             acc += dq[j - 1] * sweep[s, j]
         below[s, 0] = acc
-    inflate = np.empty(S)
-    rel = np.empty((S, J))
-    l_inflate = np.empty(L)
-    l_rel = np.empty((L, J))
+    l_below = np.empty((L, J))
+    _link_max(below, s_link, l_below)
     q = np.empty(qa.shape[0])
     stack_s = np.empty(piece_s.shape[0] + 4096)
     stack_w = np.empty(piece_s.shape[0] + 4096)
@@ -298,15 +292,9 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, parent, placement,
         s_par, w = stack_s[top], stack_w[top]
         for k in range(q.shape[0]):
             q[k] = qa[k] + s_par * (qb[k] - qa[k])
-        for s in range(S):
-            inflate[s] = below[s, 0] * w
-            for c in range(J):
-                rel[s, c] = below[s, c] * w
-        _link_max(inflate, s_link, l_inflate)
-        _link_max(rel, s_link, l_rel)
         _joint_transforms(q, parent, placement, axis, prismatic, T)
-        if _state_free(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local,
-                       l_radius, l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc,
+        if _state_free(T, s_joint, s_local, s_radius, s_link, below, w, l_joint, l_local,
+                       l_radius, l_below, l_first, l_last, box_c, box_r, box_h, box_bc,
                        box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers,
                        lcenters):
             continue
@@ -324,8 +312,8 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, parent, placement,
             flags = more
         out[count, 0] = s_par
         out[count, 1] = w
-        _state_failures(T, s_joint, s_local, s_radius, s_link, inflate, rel, l_joint, l_local,
-                        l_radius, l_inflate, l_rel, l_first, l_last, box_c, box_r, box_h, box_bc,
+        _state_failures(T, s_joint, s_local, s_radius, s_link, below, w, l_joint, l_local,
+                        l_radius, l_below, l_first, l_last, box_c, box_r, box_h, box_bc,
                         box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, centers,
                         lcenters, flags[count])
         count += 1
