@@ -77,18 +77,14 @@ def _build_request(args) -> bytes | dict:
     for key in ("start", "goal"):
         if getattr(args, key) is not None:
             request[key] = _configuration(getattr(args, key))
-    planner = dict(request.get("planner") or {}) if isinstance(request.get("planner") or {}, dict) \
-        else request.get("planner")
-    if isinstance(planner, dict):
-        for flag, key in ((args.planner, "type"), (args.seed, "seed"), (args.time_limit, "time_limit")):
-            if flag is not None:
-                planner[key] = flag
-        if planner:
-            request["planner"] = planner
-    if args.timing is not None:
-        timing = request.get("timing") or {}
-        if isinstance(timing, dict):
-            request["timing"] = {**timing, "method": args.timing}
+    # a block that is not an object is left as it is for the pipeline to report
+    for block, overrides in (("planner", {"type": args.planner, "seed": args.seed,
+                                          "time_limit": args.time_limit}),
+                             ("timing", {"method": args.timing})):
+        given = {k: v for k, v in overrides.items() if v is not None}
+        current = request.get(block) or {}
+        if given and isinstance(current, dict):
+            request[block] = {**current, **given}
     return request
 
 
