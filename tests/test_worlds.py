@@ -83,6 +83,14 @@ def test_bad_world_files_name_file_and_key(tmp_path, bad, needle):
     assert "w.toml" in err.value.message or "missing.urdf" in err.value.message
 
 
+def test_world_file_errors_give_the_line(tmp_path):
+    bad = GOOD.replace('radius = 0.1', 'radius = "big"')
+    with pytest.raises(WorldFileError, match=r"obstacles\[0\]\.radius .* \(line 8\)"):
+        load_world(_write_world(tmp_path, bad))
+    with pytest.raises(WorldFileError, match=r"robot\.base: unknown key.*\(line 3\)"):
+        load_world(_write_world(tmp_path, GOOD.replace("[robot]", "[robot]\nbase = 1")))
+
+
 def test_mesh_halfspace_and_quaternion_obstacles(tmp_path):
     """A mesh file (STL via trimesh), a halfspace floor and a quaternion pose all load and collide."""
     import trimesh

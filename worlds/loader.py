@@ -8,6 +8,7 @@ See README "World files" for the format.
 
 from __future__ import annotations
 
+import re
 import tomllib
 from functools import lru_cache
 from pathlib import Path
@@ -59,9 +60,48 @@ def load_world(name_or_path: str) -> World:
 def _load_world_file(path_str: str, _mtime_ns: int) -> World:
     path = Path(path_str)
     try:
-        data = tomllib.loads(path.read_text())
+        text = path.read_text()
+        data = tomllib.loads(text)
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
         raise WorldFileError(f"{path}: cannot read world file: {e}") from None
+    try:
+        return _world(path, data)
+    except WorldFileError as e:
+        line = _line_of(text, e.message[len(f"{path}: "):]) if e.message.startswith(f"{path}: ") else None
+        if line is None:
+            raise
+        raise WorldFileError(f"{e.message} (line {line})") from None
+
+
+def _line_of(text: str, message: str) -> int | None:
+    """Line number of the key a loader message starts with ("obstacles[2].radius must ...",
+    "robot.base: unknown key"), searched inside its table; None when not found."""
+    m = re.match(r"(?:(\w+)(?:\[(\d+)\])?\.)?(\w+)", message)
+    if not m:
+        return None
+    table, index, key = m.group(1), int(m.group(2) or 0), m.group(3)
+    lines = text.splitlines()
+    start, seen = 0, -1
+    if table:
+        header = re.compile(rf"^\s*\[\[?\s*{re.escape(table)}\s*\]\]?\s*(#.*)?$")
+        for n, line in enumerate(lines):
+            if header.match(line):
+                seen += 1
+                if seen == index:
+                    start = n + 1
+                    break
+        else:
+            return None
+    key_line = re.compile(rf"^\s*{re.escape(key)}\s*=")
+    for n in range(start, len(lines)):
+        if table and n > start and re.match(r"^\s*\[", lines[n]):
+            return None
+        if key_line.match(lines[n]):
+            return n + 1
+    return None
+
+
+def _world(path: Path, data: dict) -> World:
     check_keys(data, _TOP_KEYS, f"{path}: ")
     robot_data = data.get("robot")
     if not isinstance(robot_data, dict) or "urdf" not in robot_data:
