@@ -20,12 +20,12 @@ import numpy as np
 import pinocchio as pin
 
 from collision import fast
-from collision.shapes import bounding_radius, fcl_geometry, inflatable
+from collision.shapes import fcl_geometry, inflatable
 from collision.spheres import link_spheres
 from worlds.model import PRIMITIVE_KINDS, Placed, World
 
 # an edge piece is given to the exact layer when its largest joint step is below this (rad)
-SPHERE_MIN_STEP = 0.02
+SPHERE_MIN_STEP = 0.005
 # the exact layer gives up certifying (and reports a collision) below this step (rad)
 EXACT_MIN_STEP = 1e-4
 
@@ -130,8 +130,13 @@ class CollisionChecker:
                           for b in range(len(self.bodies))]
         self._request = fcl.CollisionRequest()
         self._frames = sorted(set(self._geom_frame))
+        self._placed: np.ndarray | None = None
 
     def _place(self, q: np.ndarray) -> None:
+        """Forward kinematics and FCL object poses at q (skipped when q is already placed)."""
+        if self._placed is not None and np.array_equal(self._placed, q):
+            return
+        self._placed = np.array(q, dtype=float)
         model, data = self._model, self._data
         pin.forwardKinematics(model, data, q)
         for f in self._frames:
@@ -241,15 +246,13 @@ class CollisionChecker:
         self._links = (np.array(l_joint, dtype=np.int64), np.array(l_local), np.array(l_radius),
                        np.array(l_first, dtype=np.int64), np.array(l_last, dtype=np.int64))
         self._sweep = self._sweep_bounds(self._s_joint, np.linalg.norm(self._s_local, axis=1) + self._s_radius)
-        body_reach = np.zeros((len(self.bodies), J))
-        shapes = [g.shape for body in self.bodies for g in body.geometries]
-        for b, fid, local, shape in zip(self._geom_body, self._geom_frame, self._geom_local, shapes):
-            frame = model.frames[fid]
-            M = frame.placement * local
-            reach = np.linalg.norm(M.translation) + bounding_radius(shape)
-            body_reach[b] = np.maximum(body_reach[b], self._sweep_bounds(
-                np.array([frame.parentJoint]), np.array([reach]))[0])
-        self._body_sweep = body_reach
+        # (bodies, J): joint j moves body b
+        self._carried = np.zeros((len(self.bodies), J), dtype=bool)
+        for b, body in enumerate(self.bodies):
+            j = model.frames[body.frame].parentJoint
+            while j > 0:
+                self._carried[b, j] = True
+                j = model.parents[j]
         self._world_arrays = _world_arrays(self.world.obstacles, self.padding, self._ignored)
         self._one_state = np.zeros((1, model.nq))
         self._one_flags = np.zeros((1, len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
@@ -337,6 +340,36 @@ class CollisionChecker:
         return all(self._certify(qa, qb, dq, s, w, *self._split(f))
                    for (s, w), f in zip(refined, flags))
 
+    def _body_motion(self, w: float, dq: np.ndarray) -> np.ndarray:
+        """(bodies, J) m: below[b, c] bounds how far any point of body b moves, through the
+        joints deeper than c, within a piece of half-width w around the placed state.
+
+        Joint j moves a point by at most |dq_j| w times its distance to j's axis; that
+        distance is measured at the placed state (body bounding sphere) plus what the deeper
+        joints can move the point within the piece (rotation about j and motion above j keep it).
+        """
+        data = self._data
+        parent, placement, axis, prismatic = self._chain
+        J = self._model.njoints
+        rot = np.stack([data.oMi[j].rotation for j in range(J)])
+        origin = np.stack([data.oMi[j].translation for j in range(J)])
+        axes = np.einsum("jab,jb->ja", rot, axis)
+        l_joint, l_local, l_radius = self._links[:3]
+        centers = np.einsum("bac,bc->ba", rot[l_joint], l_local) + origin[l_joint]
+        v = centers[:, None, :] - origin[None, :, :]                       # (B, J, 3)
+        along = np.einsum("bja,ja->bj", v, axes)
+        dist = np.linalg.norm(v - along[..., None] * axes[None], axis=2) + l_radius[:, None]
+        step = w * np.concatenate([[0.0], dq])                              # per joint index
+        contrib = np.zeros((len(centers), J))
+        deeper = np.zeros(len(centers))
+        for j in range(J - 1, 0, -1):
+            carried = self._carried[:, j]
+            reach = 1.0 if prismatic[j] else dist[:, j] + deeper
+            contrib[:, j] = np.where(carried, step[j] * reach, 0.0)
+            deeper += contrib[:, j]
+        below = np.cumsum(contrib[:, ::-1], axis=1)[:, ::-1]                # sum over j >= c
+        return np.column_stack([below[:, 1:], np.zeros(len(centers))])     # column c: j > c
+
     def _certify(self, qa, qb, dq, s: float, w: float, bodies, pairs) -> bool:
         """Exact certification of the piece [s - w, s + w] of the edge for the bodies and
         pairs the spheres could not clear, halving as needed."""
@@ -346,10 +379,7 @@ class CollisionChecker:
             q = qa + s * (qb - qa)
             if self._exact_collides(q, bodies, pairs):
                 return False
-            # metres each body may move within the piece: below[b, c] counts joints deeper than c
-            steps = w * dq * self._body_sweep[:, 1:]                   # (bodies, dof)
-            below = np.cumsum(steps[:, ::-1], axis=1)[:, ::-1]         # below[b, k] = sum_{j>=k+1}
-            below = np.column_stack([below, np.zeros(len(steps))])      # column c: joints > c
+            below = self._body_motion(w, dq)
             world, close = self._body_clearances(q, bodies, pairs)
             ok = all(d > below[b, 0] for b, d in world.items()) and all(
                 d > below[self.checked_pairs[p][0], self._pair_joint[p]]
