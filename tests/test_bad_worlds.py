@@ -25,25 +25,25 @@ def test_bad_urdf(tmp_path, urdf, needle):
     assert "Traceback" not in response.message
 
 
-def test_bad_moveit_yaml(tmp_path):
+def plan_with_scene(tmp_path, scene_text: str):
+    """Run a request on a one-link robot with the given MoveIt scene text."""
     scene = tmp_path / "scene.yaml"
-    scene.write_text("world: [\n")
+    scene.write_text(scene_text)
     urdf = tmp_path / "robot.urdf"
     urdf.write_text('<robot name="x"><link name="a"/></robot>')
-    response = run({"world": {"urdf": str(urdf), "moveit_scene": str(scene)}, "start": [0.0],
-                    "goal": [0.0]})
+    return run({"world": {"urdf": str(urdf), "moveit_scene": str(scene)}, "start": [0.0],
+                "goal": [0.0]})
+
+
+def test_bad_moveit_yaml(tmp_path):
+    response = plan_with_scene(tmp_path, "world: [\n")
     assert response.status is Status.INVALID_REQUEST
     assert "scene.yaml" in response.message and "not valid YAML" in response.message
 
 
 def test_unknown_obstacle_type_in_a_moveit_scene(tmp_path):
-    scene = tmp_path / "scene.yaml"
-    scene.write_text("world:\n  collision_objects:\n    - id: blob\n      primitives:\n"
-                     "        - {type: torus, dimensions: [1]}\n      primitive_poses:\n"
-                     "        - {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n")
-    mbm_urdf = tmp_path / "robot.urdf"
-    mbm_urdf.write_text('<robot name="x"><link name="a"/></robot>')
-    response = run({"world": {"urdf": str(mbm_urdf), "moveit_scene": str(scene)}, "start": [0.0],
-                    "goal": [0.0]})
+    response = plan_with_scene(tmp_path, "world:\n  collision_objects:\n    - id: blob\n      primitives:\n"
+                               "        - {type: torus, dimensions: [1]}\n      primitive_poses:\n"
+                               "        - {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n")
     assert response.status is Status.INVALID_REQUEST
     assert "collision_objects[0].primitives[0]" in response.message and "torus" in response.message
