@@ -78,7 +78,6 @@ class CollisionChecker:
         self._data = model.createData()
         self.bodies = _bodies(world)
         names = [b.name for b in self.bodies]
-        self._body_index = {n: i for i, n in enumerate(names)}
         ignored = set(self.robot.disabled_pairs | world.allowed_collisions)
         for a in world.attachments:
             ignored |= {frozenset((a.name, a.link))} | {frozenset((a.name, t)) for t in a.touch_links}

@@ -64,21 +64,6 @@ def inflatable(shape: Shape) -> bool:
     return shape.kind in ("box", "sphere", "cylinder", "capsule", "cone", "halfspace")
 
 
-def bounding_radius(shape: Shape) -> float:
-    """Radius of a sphere about the shape's origin that contains it (inf for unbounded shapes)."""
-    if shape.kind == "box":
-        return 0.5 * float(np.linalg.norm(shape.size))
-    if shape.kind == "sphere":
-        return shape.radius
-    if shape.kind in ("cylinder", "cone"):
-        return float(np.hypot(shape.radius, 0.5 * shape.length))
-    if shape.kind == "capsule":
-        return shape.radius + 0.5 * shape.length
-    if shape.kind == "mesh":
-        return float(np.linalg.norm(shape.vertices, axis=1).max())
-    return float("inf")
-
-
 def mesh_surface_points(shape: Shape, spacing: float) -> tuple[np.ndarray, float]:
     """Vertices and a barycentric grid on every triangle of a mesh shape, and `slack`:
     every point of the surface is within `slack` m of some returned point."""

@@ -30,7 +30,7 @@ class StateReport:
 def check_state(checker, q: np.ndarray) -> StateReport:
     out = checker.limit_violations(q)
     contacts = [(c.first, c.second) for c in checker.contacts(q)]
-    valid = not out and not contacts and checker.is_valid(q)
+    valid = not out and not contacts
     clearance = checker.clearance(q) if valid else None
     return StateReport(valid=valid, contacts=contacts, out_of_limits=out,
                        clearance=None if clearance is None else float(clearance.distance),

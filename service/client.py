@@ -29,7 +29,7 @@ def request(payload: bytes, *, connect: list[str], timeout: float = 60.0,
         session = zenoh.open(session_config(connect=connect))
     try:
         # a fresh session may not have learnt the server's queryable yet: retry briefly
-        for attempt in range(DISCOVERY_ATTEMPTS):
+        for _ in range(DISCOVERY_ATTEMPTS):
             replies = list(session.get(key, payload=payload, timeout=timeout))
             if replies:
                 break

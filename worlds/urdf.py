@@ -166,16 +166,18 @@ def load_robot(urdf_path: Path, *, base_pose: np.ndarray | None = None, accelera
         planning = group_joints(root, srdf, group)
     else:
         planning = [full.names[j] for j in range(1, full.njoints) if full.names[j] not in mimic]
-    model = _reduce(full, planning, mimic, joint_values or {}, urdf_path)
+    locked = _locked_values(full, planning, mimic, joint_values or {})
+    model = _reduce(full, planning, locked, urdf_path)
     _fold_base_pose(model, np.eye(4) if base_pose is None else base_pose)
 
     dof = model.nq
     if model.nq != model.nv or any(model.joints[j].nq != 1 for j in range(1, model.njoints)):
         raise WorldFileError(f"{urdf_path}: planning joints must be revolute or prismatic "
                              "(continuous and multi-DoF joints are not supported)")
-    accel = np.broadcast_to(np.asarray(DEFAULT_ACCELERATION_LIMIT if acceleration_limit is None
-                                       else acceleration_limit, dtype=float), (dof,)) \
-        if np.ndim(acceleration_limit) == 0 else np.asarray(acceleration_limit, dtype=float)
+    accel = np.asarray(DEFAULT_ACCELERATION_LIMIT if acceleration_limit is None
+                       else acceleration_limit, dtype=float)
+    if accel.ndim == 0:
+        accel = np.full(dof, float(accel))
     if accel.shape != (dof,) or not np.all(accel > 0):
         raise WorldFileError(f"{urdf_path}: acceleration_limits must be {dof} positive numbers, "
                              f"got {np.asarray(acceleration_limit).tolist()}")
@@ -192,12 +194,12 @@ def load_robot(urdf_path: Path, *, base_pose: np.ndarray | None = None, accelera
     disabled = _adjacent_pairs(root, {g.link for g in geometries})
     if srdf is not None:
         disabled |= srdf.disabled_pairs
-    locked = {full.names[j]: v for j, v in _locked_values(full, planning, mimic, joint_values or {}).items()}
     return Robot(name=root.get("name", urdf_path.stem), model=model, joint_names=joint_names,
                  lower=model.lowerPositionLimit.copy(), upper=model.upperPositionLimit.copy(),
                  velocity_limit=model.velocityLimit.copy(), acceleration_limit=accel.copy(),
                  effort_limit=model.effortLimit.copy(), geometries=tuple(geometries),
-                 disabled_pairs=frozenset(disabled), locked=MappingProxyType(locked),
+                 disabled_pairs=frozenset(disabled),
+                 locked=MappingProxyType({full.names[j]: v for j, v in locked.items()}),
                  source=str(urdf_path))
 
 
@@ -220,11 +222,11 @@ def _locked_values(full: pin.Model, planning: list[str], mimic: dict, values: di
     return locked
 
 
-def _reduce(full: pin.Model, planning: list[str], mimic: dict, values: dict, urdf_path) -> pin.Model:
+def _reduce(full: pin.Model, planning: list[str], locked: dict[int, float], urdf_path) -> pin.Model:
+    """The model with the `locked` joints ({joint id: value}) fixed at their values."""
     missing = [n for n in planning if not full.existJointName(n)]
     if missing:
         raise WorldFileError(f"{urdf_path}: planning joints not in the URDF: {', '.join(missing)}")
-    locked = _locked_values(full, planning, mimic, values)
     unsupported = [full.names[j] for j in range(1, full.njoints)
                    if full.names[j] not in planning and j not in locked]
     if unsupported:
