@@ -89,6 +89,14 @@ class CollisionChecker:
                                   for b in self.bodies], dtype=bool).reshape(len(self.bodies), -1)
         self._build_exact()
         self._build_spheres()
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Run the sphere kernels once, so numba compiles (or loads its cache) while the
+        world loads, not inside a planner's time limit."""
+        q = np.ascontiguousarray((self.robot.lower + self.robot.upper) / 2)
+        self.check_states(q[None, :])
+        self.check_edge(q, q)
 
     # -- exact layer ------------------------------------------------------------------
 
@@ -305,7 +313,7 @@ class CollisionChecker:
 
     def check_states(self, Q: np.ndarray) -> np.ndarray:
         """(N,) bool validity of the states Q (N, dof)."""
-        Q = np.ascontiguousarray(Q, dtype=float)
+        Q = np.array(Q, dtype=float, order="C")     # a writable copy: one kernel signature
         ok = np.all((Q >= self.robot.lower) & (Q <= self.robot.upper), axis=1)
         flags = np.empty((len(Q), len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
         fast.states_flags(Q, *self._args, flags)
@@ -321,7 +329,9 @@ class CollisionChecker:
     def check_edge(self, qa: np.ndarray, qb: np.ndarray) -> bool:
         """True if the straight joint-space motion qa -> qb is free along its whole length
         (and both ends are within limits)."""
-        qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
+        # writable copies: read-only inputs (e.g. named configurations) would make numba
+        # compile another specialization of the kernel
+        qa, qb = np.array(qa, dtype=float), np.array(qb, dtype=float)
         if not (self.within_limits(qa) and self.within_limits(qb)):
             return False
         dq = np.abs(qb - qa)
