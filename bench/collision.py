@@ -63,15 +63,16 @@ def main(argv: list[str] | None = None) -> int:
                 step = rng.uniform(-1, 1, size=world.robot.dof)
                 qb = np.clip(qa + step / np.abs(step).max() * rng.uniform(0.1, 1.0), lo, hi)
                 n = max(int(np.ceil(np.abs(qb - qa).max() / checker.resolution)), 1)
-                pieces, _ = fast.edge_uncertain(qa, qb, np.arange(n + 1) / n, np.full(n + 1, 0.5 / n),
-                                                np.inf, checker._sweep, *checker._args)
+                left = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution,
+                                       checker._sweep, *checker._args, checker._pieces,
+                                       checker._piece_flags)
                 t0 = time.perf_counter()
                 checker.check_edge(qa, qb)
                 dt = (time.perf_counter() - t0) * 1e6
                 per_state = dt / (n + 1)
                 stats["edge"].append(dt)
                 stats["per_state"].append(per_state)
-                if len(pieces) == 0:
+                if left == 0:
                     stats["sphere_edge"].append(per_state)
         rows.append((family.name, stats))
         for k in total:

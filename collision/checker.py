@@ -24,6 +24,8 @@ from collision.shapes import fcl_geometry, inflatable
 from collision.spheres import link_spheres
 from worlds.model import PRIMITIVE_KINDS, Placed, World
 
+# spheres per group of the sphere layer's link -> group -> sphere hierarchy
+GROUP_SIZE = 6
 # an edge piece is given to the exact layer when its largest joint step is below this (rad)
 SPHERE_MIN_STEP = 0.005
 # the exact layer gives up certifying (and reports a collision) below this step (rad)
@@ -136,27 +138,38 @@ class CollisionChecker:
                           [o for o in range(len(self._obstacles)) if not self._ignored[b, o]]
                           for b in range(len(self.bodies))]
         self._request = fcl.CollisionRequest()
-        self._frames = sorted(set(self._geom_frame))
         self._placed: np.ndarray | None = None
+        self._body_placed = np.zeros(len(self.bodies), dtype=bool)
 
-    def _place(self, q: np.ndarray) -> None:
-        """Forward kinematics and FCL object poses at q (skipped when q is already placed)."""
-        if self._placed is not None and np.array_equal(self._placed, q):
-            return
-        self._placed = np.array(q, dtype=float)
+    def _place(self, q: np.ndarray, bodies=None) -> None:
+        """Forward kinematics at q and the FCL poses of the given bodies (None: all); work
+        already done for this q is kept."""
         model, data = self._model, self._data
-        pin.forwardKinematics(model, data, q)
-        for f in self._frames:
-            pin.updateFramePlacement(model, data, f)
-        for obj, fid, local in zip(self._objects, self._geom_frame, self._geom_local):
-            M = data.oMf[fid] * local
-            obj.setRotation(M.rotation)
-            obj.setTranslation(M.translation)
+        if self._placed is None or not np.array_equal(self._placed, q):
+            self._placed = np.array(q, dtype=float)
+            pin.forwardKinematics(model, data, q)
+            self._body_placed[:] = False
+        for b in range(len(self.bodies)) if bodies is None else bodies:
+            if self._body_placed[b]:
+                continue
+            self._body_placed[b] = True
+            pin.updateFramePlacement(model, data, self.bodies[b].frame)
+            frame = data.oMf[self.bodies[b].frame]
+            for k in self._body_objects[b]:
+                M = frame * self._geom_local[k]
+                self._objects[k].setRotation(M.rotation)
+                self._objects[k].setTranslation(M.translation)
+
+    def _involved(self, bodies, pairs):
+        """The bodies a query over these bodies and checked-pair indices touches (None: all)."""
+        if bodies is None or pairs is None:
+            return None
+        return {*bodies, *(i for p in pairs for i in self.checked_pairs[p])}
 
     def _exact_collides(self, q: np.ndarray, bodies=None, pairs=None) -> bool:
         """Exact FCL answer at q (padding included) for the given bodies against the world
         and the given checked-pair indices (None: all); assumes q within limits."""
-        self._place(q)
+        self._place(q, self._involved(bodies, pairs))
         request = self._request
         for b in range(len(self.bodies)) if bodies is None else bodies:
             pairwise = self._pairwise[b]
@@ -186,7 +199,7 @@ class CollisionChecker:
     def _body_clearances(self, q: np.ndarray, bodies, pairs) -> tuple[dict, dict]:
         """Exact distances at q: {body: distance to the world (padding subtracted)} and
         {pair index: distance} for the given bodies and checked-pair indices."""
-        self._place(q)
+        self._place(q, self._involved(bodies, pairs))
         world = {}
         for b in bodies:
             d = np.inf
@@ -229,19 +242,27 @@ class CollisionChecker:
             axis[j] = S[:3] if prismatic[j] else S[3:]
         self._chain = (parent, placement, axis, prismatic)
 
-        s_joint, s_local, s_radius, s_link = [], [], [], []
-        l_joint, l_local, l_radius, l_first, l_last = [], [], [], [], []
-        for b, body in enumerate(self.bodies):
+        s_joint, s_local, s_radius, s_group = [], [], [], []
+        g_local, g_radius, g_first, g_last = [], [], [], []
+        l_joint, l_local, l_radius, l_gfirst, l_glast = [], [], [], [], []
+        for body in self.bodies:
             frame = model.frames[body.frame]
             spheres = _cached_spheres(body)
             local = frame.placement.homogeneous
             centers = spheres.centers @ local[:3, :3].T + local[:3, 3]
-            l_first.append(len(s_radius))
-            s_joint += [frame.parentJoint] * len(centers)
-            s_local += list(centers)
-            s_radius += list(spheres.radii)
-            s_link += [b] * len(centers)
-            l_last.append(len(s_radius))
+            l_gfirst.append(len(g_radius))
+            for members in _sphere_groups(centers, GROUP_SIZE):
+                c, r = centers[members], spheres.radii[members]
+                center = 0.5 * (c.max(axis=0) + c.min(axis=0))
+                g_first.append(len(s_radius))
+                s_joint += [frame.parentJoint] * len(c)
+                s_local += list(c)
+                s_radius += list(r)
+                s_group += [len(g_radius)] * len(c)
+                g_last.append(len(s_radius))
+                g_local.append(center)
+                g_radius.append(float((np.linalg.norm(c - center, axis=1) + r).max()))
+            l_glast.append(len(g_radius))
             center = 0.5 * (centers.max(axis=0) + centers.min(axis=0))
             l_joint.append(frame.parentJoint)
             l_local.append(center)
@@ -249,20 +270,27 @@ class CollisionChecker:
         self._s_joint = np.array(s_joint, dtype=np.int64)
         self._s_local = np.array(s_local)
         self._s_radius = np.array(s_radius)
-        self._s_link = np.array(s_link, dtype=np.int64)
+        self._s_group = np.array(s_group, dtype=np.int64)
+        self._groups = (np.array(g_local), np.array(g_radius), np.array(g_first, dtype=np.int64),
+                        np.array(g_last, dtype=np.int64))
         self._links = (np.array(l_joint, dtype=np.int64), np.array(l_local), np.array(l_radius),
-                       np.array(l_first, dtype=np.int64), np.array(l_last, dtype=np.int64))
-        self._sweep = self._sweep_bounds(self._s_joint, np.linalg.norm(self._s_local, axis=1) + self._s_radius)
+                       np.array(l_gfirst, dtype=np.int64), np.array(l_glast, dtype=np.int64))
+        sweep = self._sweep_bounds(self._s_joint, np.linalg.norm(self._s_local, axis=1) + self._s_radius)
+        self._sweep = np.zeros((len(g_radius), model.njoints))     # per group: its spheres' max
+        np.maximum.at(self._sweep, self._s_group, sweep)
         # (bodies, J): joint j moves body b
-        self._carried = np.zeros((len(self.bodies), J), dtype=bool)
+        self._carried = np.zeros((len(self.bodies), J), dtype=np.uint8)
         for b, body in enumerate(self.bodies):
             j = model.frames[body.frame].parentJoint
             while j > 0:
-                self._carried[b, j] = True
+                self._carried[b, j] = 1
                 j = model.parents[j]
         self._world_arrays = _world_arrays(self.world.obstacles, self.padding, self._ignored)
         self._one_state = np.zeros((1, model.nq))
         self._one_flags = np.zeros((1, len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
+        self._lower, self._upper = np.array(self.robot.lower), np.array(self.robot.upper)
+        self._pieces = np.empty((256, 2))         # edge_check scratch: pieces the spheres leave
+        self._piece_flags = np.empty((256, self._one_flags.shape[1]), dtype=np.uint8)
         joints = [model.frames[b.frame].parentJoint for b in self.bodies]
         self._pair_joint = [_common_ancestor(model, joints[i], joints[j]) for i, j in self.checked_pairs]
         self._pairs = np.array([(i, j, c) for (i, j), c in zip(self.checked_pairs, self._pair_joint)],
@@ -288,8 +316,8 @@ class CollisionChecker:
     def _args(self) -> tuple:
         """The sphere-layer arrays, in the order the kernels of collision/fast.py take them."""
         parent, placement, axis, prismatic = self._chain
-        return (parent, placement, axis, prismatic, self._s_joint, self._s_local, self._s_radius,
-                self._s_link, *self._links, *self._world_arrays, self._pairs)
+        return (parent, placement, axis, prismatic, *self._links, *self._groups, self._s_local,
+                self._s_radius, *self._world_arrays, self._pairs)
 
     # -- public queries ----------------------------------------------------------------
 
@@ -329,76 +357,71 @@ class CollisionChecker:
     def check_edge(self, qa: np.ndarray, qb: np.ndarray) -> bool:
         """True if the straight joint-space motion qa -> qb is free along its whole length
         (and both ends are within limits)."""
-        # writable copies: read-only inputs (e.g. named configurations) would make numba
-        # compile another specialization of the kernel
+        # writable float64 copies: other array types (e.g. read-only named configurations)
+        # would make numba compile another specialization of the kernel
         qa, qb = np.array(qa, dtype=float), np.array(qb, dtype=float)
-        if not (self.within_limits(qa) and self.within_limits(qb)):
-            return False
-        dq = np.abs(qb - qa)
-        n = max(int(np.ceil(dq.max() / self.resolution)), 1)
-        pieces, flags = fast.edge_uncertain(qa, qb, np.arange(n + 1) / n, np.full(n + 1, 0.5 / n),
-                                            np.inf, self._sweep, *self._args)
-        if len(pieces) == 0:
-            return True
+        count = fast.edge_check(qa, qb, self._lower, self._upper, self.resolution,
+                                self._sweep, *self._args, self._pieces, self._piece_flags)
+        if count == -2:     # more pieces than the scratch holds: grow it once
+            n = int(np.ceil(np.abs(qb - qa).max() / self.resolution)) + 1
+            self._pieces = np.empty((n, 2))
+            self._piece_flags = np.empty((n, self._piece_flags.shape[1]), dtype=np.uint8)
+            return self.check_edge(qa, qb)
+        if count <= 0:
+            return count == 0
+        pieces, flags = self._pieces[:count].copy(), self._piece_flags[:count].copy()
         # reject early: exact collision at the centre of any piece the spheres left
         for k in _bisection_order(len(pieces)):
             if self._exact_collides(qa + pieces[k, 0] * (qb - qa), *self._split(flags[k])):
                 return False
+        if np.array_equal(qa, qb):     # one state, and its exact check passed
+            return True
         refined, flags = fast.edge_uncertain(qa, qb, pieces[:, 0].copy(), pieces[:, 1].copy(),
                                              SPHERE_MIN_STEP, self._sweep, *self._args)
-        return all(self._certify(qa, qb, dq, s, w, *self._split(f))
-                   for (s, w), f in zip(refined, flags))
+        return all(self._certify(qa, qb, lo, hi, *self._split(f))
+                   for lo, hi, f in _runs(refined, flags))
 
-    def _body_motion(self, w: float, dq: np.ndarray) -> np.ndarray:
-        """(bodies, J) m: below[b, c] bounds how far any point of body b moves, through the
-        joints deeper than c, within a piece of half-width w around the placed state.
-
-        Joint j moves a point by at most |dq_j| w times its distance to j's axis; that
-        distance is measured at the placed state (body bounding sphere) plus what the deeper
-        joints can move the point within the piece (rotation about j and motion above j keep it).
-        """
-        data = self._data
-        parent, placement, axis, prismatic = self._chain
-        J = self._model.njoints
-        rot = np.stack([data.oMi[j].rotation for j in range(J)])
-        origin = np.stack([data.oMi[j].translation for j in range(J)])
-        axes = np.einsum("jab,jb->ja", rot, axis)
-        l_joint, l_local, l_radius = self._links[:3]
-        centers = np.einsum("bac,bc->ba", rot[l_joint], l_local) + origin[l_joint]
-        v = centers[:, None, :] - origin[None, :, :]                       # (B, J, 3)
-        along = np.einsum("bja,ja->bj", v, axes)
-        dist = np.linalg.norm(v - along[..., None] * axes[None], axis=2) + l_radius[:, None]
-        step = w * np.concatenate([[0.0], dq])                              # per joint index
-        contrib = np.zeros((len(centers), J))
-        deeper = np.zeros(len(centers))
-        for j in range(J - 1, 0, -1):
-            carried = self._carried[:, j]
-            reach = 1.0 if prismatic[j] else dist[:, j] + deeper
-            contrib[:, j] = np.where(carried, step[j] * reach, 0.0)
-            deeper += contrib[:, j]
-        below = np.cumsum(contrib[:, ::-1], axis=1)[:, ::-1]                # sum over j >= c
-        return np.column_stack([below[:, 1:], np.zeros(len(centers))])     # column c: j > c
-
-    def _certify(self, qa, qb, dq, s: float, w: float, bodies, pairs) -> bool:
-        """Exact certification of the piece [s - w, s + w] of the edge for the bodies and
-        pairs the spheres could not clear, halving as needed."""
-        stack = [(s, w)]
-        while stack:
-            s, w = stack.pop()
-            q = qa + s * (qb - qa)
-            if self._exact_collides(q, bodies, pairs):
-                return False
-            below = self._body_motion(w, dq)
-            world, close = self._body_clearances(q, bodies, pairs)
-            ok = all(d > below[b, 0] for b, d in world.items()) and all(
-                d > below[self.checked_pairs[p][0], self._pair_joint[p]]
-                + below[self.checked_pairs[p][1], self._pair_joint[p]] for p, d in close.items())
-            if ok:
+    def _certify(self, qa, qb, start: float, end: float, bodies, pairs) -> bool:
+        """Exact certification of the part [start, end] of the edge for the bodies and pairs
+        the spheres could not clear, by conservative advancement: the exact clearance d at a
+        state t and the motion bound g there (m per unit of edge parameter) make
+        [t - d / g, t + d / g] free. Each next state is placed one previous advance beyond
+        the certified part, so that its own interval reaches back when the clearance varies
+        slowly (one evaluation per two advances); where it does not, the state at the end of
+        the certified part is evaluated."""
+        dq = np.abs(qb - qa)
+        # below this advance (a joint step of EXACT_MIN_STEP / 2) a state certifies nothing
+        least = EXACT_MIN_STEP / (2 * dq.max())
+        covered, guess, ahead = start, 0.0, None
+        while covered < end:
+            t = min(covered + guess, end)
+            a = self._advance(qa, qb, dq, t, bodies, pairs)
+            if a < least:
+                if t == covered or self._exact_collides(qa + t * (qb - qa), bodies, pairs):
+                    return False
+                guess = 0.0
                 continue
-            if 2 * w * dq.max() < EXACT_MIN_STEP:
-                return False
-            stack += [(s - w / 2, w / 2), (s + w / 2, w / 2)]
+            if t - a <= covered:
+                covered, guess = t + a, a
+            else:                                  # a gap before t: certify from covered
+                ahead, guess = (t - a, t + a), 0.0
+            if ahead is not None and covered >= ahead[0]:
+                covered, ahead = max(covered, ahead[1]), None
         return True
+
+    def _advance(self, qa, qb, dq, t: float, bodies, pairs) -> float:
+        """Half-width (edge parameter) of the interval around state t that the exact
+        clearances there certify for the given bodies and checked pairs (<= 0 in contact)."""
+        parent, placement, axis, prismatic = self._chain
+        q = qa + t * (qb - qa)
+        g = fast.link_motion(q, dq, parent, placement, axis, prismatic, *self._links[:3],
+                             self._carried)
+        world, close = self._body_clearances(q, bodies, pairs)
+        advance = [d / max(g[b, 0], 1e-12) for b, d in world.items()]
+        for p, d in close.items():
+            (i, j), c = self.checked_pairs[p], self._pair_joint[p]
+            advance.append(d / max(g[i, c] + g[j, c], 1e-12))
+        return min(advance, default=np.inf)
 
     def check_path(self, path: np.ndarray) -> bool:
         """True if every edge of a (N, dof) waypoint path is free."""
@@ -545,6 +568,34 @@ def _world_arrays(obstacles, pad: float, ignored: np.ndarray):
     skip = np.ascontiguousarray(ignored[:, columns].astype(np.uint8)).reshape(len(ignored), len(columns))
     return (box_c, box_r, box_h, box_c.copy(), box_br, cap_a, cap_b, cap_r, cap_c, cap_br, hs_n, hs_d,
             skip)
+
+
+def _runs(pieces: np.ndarray, flags: np.ndarray):
+    """Merge touching (s, w) pieces, in increasing s, into (start, end, union of flags)."""
+    runs = []
+    order = np.argsort(pieces[:, 0], kind="stable")
+    for (s, w), f in zip(pieces[order], flags[order]):
+        if runs and s - w <= runs[-1][1] + 1e-12:
+            runs[-1][1] = s + w
+            runs[-1][2] |= f
+        else:
+            runs.append([s - w, s + w, f.copy()])
+    return runs
+
+
+def _sphere_groups(centers: np.ndarray, size: int) -> list[np.ndarray]:
+    """Indices of neighbouring spheres in groups of at most `size`: halves split at the
+    median along the widest spread, recursively (links are long, so groups are compact)."""
+    groups, todo = [], [np.arange(len(centers))]
+    while todo:
+        idx = todo.pop()
+        if len(idx) <= size:
+            groups.append(idx)
+            continue
+        axis = int(np.argmax(np.ptp(centers[idx], axis=0)))
+        order = idx[np.argsort(centers[idx, axis], kind="stable")]
+        todo += [order[len(order) // 2:], order[: len(order) // 2]]
+    return groups
 
 
 def _bisection_order(n: int) -> np.ndarray:
