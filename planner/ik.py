@@ -1,0 +1,250 @@
+"""End-effector pose goals solved by damped least-squares differential IK (notes 2.4.2).
+
+A `PoseGoal` (frame, world position, optional orientation, tolerances) becomes a few
+joint configurations: from several seeded starts, iterate
+
+    dq = J^T (J J^T + lambda^2 I)^-1 e,    q <- clip(q + dq, lower, upper)
+
+with e the pose error of the frame and J its Jacobian, both in LOCAL_WORLD_ALIGNED
+(origin of the frame, world axes): e = [p* - p, log3(R* R^T)]. This is notes (2.79) with
+the pseudo-inverse damped so that steps stay bounded near singularities. Only solutions
+within tolerance and valid under the collision checker are returned.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from worlds.errors import InvalidGoal, InvalidRequest
+
+# damping lambda of the least-squares step (m or rad): bounds steps near singularities
+DAMPING = 0.05
+# largest joint step per iteration (rad, Euclidean norm over joints)
+MAX_STEP = 0.5
+# iterations per restart
+MAX_ITERATIONS = 200
+# a restart stops once both errors are below this fraction of their tolerance ...
+POLISH = 1e-2
+# ... or when its error has not dropped by this factor over STALL_WINDOW iterations
+STALL_RATIO = 0.999
+STALL_WINDOW = 15
+# solutions closer than this in every joint (rad) are one solution
+DEDUPE = 1e-3
+# a unit quaternion may be off by this much in norm; it is then normalised
+QUATERNION_SLACK = 1e-3
+
+
+@dataclass(frozen=True)
+class PoseGoal:
+    """A pose for one frame of the robot, in the world frame.
+
+    position: (3,) m; orientation_xyzw: (4,) unit quaternion, None for a position-only
+    goal; position_tolerance: m, on the distance; orientation_tolerance: rad, on the angle
+    of the rotation error.
+    """
+
+    frame: str
+    position: np.ndarray
+    orientation_xyzw: np.ndarray | None = None
+    position_tolerance: float = 1e-3
+    orientation_tolerance: float = 1e-2
+
+    def __post_init__(self):
+        if not isinstance(self.frame, str) or not self.frame:
+            raise InvalidRequest("goal.pose.frame must be a non-empty string", field="goal.pose.frame")
+        object.__setattr__(self, "position", _vector(self.position, 3, "goal.pose.position"))
+        if self.orientation_xyzw is not None:
+            object.__setattr__(self, "orientation_xyzw",
+                               _quaternion(self.orientation_xyzw, "goal.pose.orientation_xyzw"))
+        for name, value in (("position", self.position_tolerance),
+                            ("orientation", self.orientation_tolerance)):
+            _positive(value, f"goal.tolerance.{name}")
+        for array in (self.position, self.orientation_xyzw):
+            if array is not None:
+                array.flags.writeable = False   # a goal stays fixed once built
+
+
+def pose_goal_from_json(value: dict, field: str = "goal") -> PoseGoal:
+    """Parse {"pose": {"frame", "position", "orientation_xyzw"?}, "tolerance"?: {"position",
+    "orientation"}}; every error is an InvalidRequest naming its dotted field under `field`."""
+    obj = _object(value, field, required=("pose",), optional=("tolerance",))
+    pose = _object(obj["pose"], f"{field}.pose", required=("frame", "position"),
+                   optional=("orientation_xyzw",))
+    frame = pose["frame"]
+    if not isinstance(frame, str) or not frame:
+        raise InvalidRequest(f"{field}.pose.frame must be a non-empty string (a frame of the "
+                             f"robot), got {frame!r}", field=f"{field}.pose.frame")
+    position = _vector(pose["position"], 3, f"{field}.pose.position")
+    orientation = pose.get("orientation_xyzw")
+    if orientation is not None:
+        orientation = _quaternion(orientation, f"{field}.pose.orientation_xyzw")
+    tolerance = {}
+    if obj.get("tolerance") is not None:
+        tol = _object(obj["tolerance"], f"{field}.tolerance", optional=("position", "orientation"))
+        tolerance = {f"{name}_tolerance": _positive(v, f"{field}.tolerance.{name}")
+                     for name, v in tol.items()}
+    return PoseGoal(frame, position, orientation, **tolerance)
+
+
+def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
+               near: np.ndarray | None = None, max_solutions: int = 4,
+               time_limit: float = 1.0) -> list[np.ndarray]:
+    """Joint configurations (dof,) rad that put `goal.frame` at the goal pose.
+
+    Damped least squares from `restarts` starts: `near` first when given (e.g. the start
+    state, clipped to the limits), then uniform in the joint limits drawn from `seed`.
+    Solutions are within tolerance, within limits and valid under `checker.is_valid`,
+    deduplicated, at most `max_solutions`, sorted by joint distance to `near` (found order
+    without it). Same seed, same solutions, unless `time_limit` (s) cuts the restarts short.
+    Raises InvalidRequest for an unknown frame, InvalidGoal when nothing is found.
+    """
+    if restarts < 1 or max_solutions < 1 or not time_limit > 0:
+        raise ValueError("restarts and max_solutions must be >= 1 and time_limit > 0")
+    robot = checker.robot
+    model = robot.model
+    lower, upper = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
+    fid = _frame_id(model, goal.frame)
+    if near is not None:
+        near = np.asarray(near, dtype=float)
+        if near.shape != (robot.dof,) or not np.isfinite(near).all():
+            raise ValueError(f"near must be a finite ({robot.dof},) configuration")
+    rng = np.random.default_rng(seed)
+    starts = rng.uniform(lower, upper, size=(restarts, robot.dof))
+    if near is not None:
+        starts[0] = np.clip(near, lower, upper)
+
+    target = pin.SE3.Identity()
+    target.translation = goal.position
+    if goal.orientation_xyzw is not None:
+        x, y, z, w = goal.orientation_xyzw
+        target.rotation = pin.Quaternion(w, x, y, z).toRotationMatrix()
+    data = model.createData()
+    deadline = time.monotonic() + time_limit
+    solutions: list[np.ndarray] = []
+    best = (math.inf, math.inf)
+    tried = converged = 0
+    for q0 in starts:
+        if time.monotonic() > deadline or len(solutions) >= max_solutions:
+            break
+        tried += 1
+        q, errors = _descend(model, data, fid, target, goal, q0, lower, upper, deadline)
+        if _score(errors, goal) < _score(best, goal):
+            best = errors
+        if errors[0] > goal.position_tolerance or errors[1] > goal.orientation_tolerance:
+            continue
+        converged += 1
+        if not checker.is_valid(q):
+            continue
+        if not any(np.max(np.abs(q - s)) < DEDUPE for s in solutions):
+            solutions.append(q)
+    if not solutions:
+        what = "position" if goal.orientation_xyzw is None else "pose"
+        detail = (f"{converged} restart(s) reached the {what}, all in collision"
+                  if converged else
+                  f"no restart reached it within tolerance (best error {best[0]:.3g} m"
+                  + ("" if goal.orientation_xyzw is None else f", {best[1]:.3g} rad") + ")")
+        raise InvalidGoal(f"goal pose of frame {goal.frame} at {np.round(goal.position, 4).tolist()} "
+                          f"is unreachable or in collision: {detail} "
+                          f"({tried} of {restarts} restarts run, seed {seed})", field="goal.pose")
+    if near is not None:
+        solutions.sort(key=lambda s: float(np.linalg.norm(s - near)))
+    return solutions
+
+
+def _descend(model, data, fid, target: pin.SE3, goal: PoseGoal, q: np.ndarray,
+             lower: np.ndarray, upper: np.ndarray, deadline: float):
+    """One damped least-squares run from q; returns (q, (position error m, angle rad))."""
+    position_only = goal.orientation_xyzw is None
+    rows = 3 if position_only else 6
+    damping = DAMPING**2 * np.eye(rows)
+    q = q.copy()
+    history: list[float] = []
+    for k in range(MAX_ITERATIONS + 1):
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacement(model, data, fid)
+        M = data.oMf[fid]
+        e = np.empty(rows)
+        e[:3] = target.translation - M.translation
+        if not position_only:
+            e[3:] = pin.log3(target.rotation @ M.rotation.T)
+        errors = (float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:])) if rows == 6 else 0.0)
+        if (errors[0] <= POLISH * goal.position_tolerance
+                and errors[1] <= POLISH * goal.orientation_tolerance):
+            break
+        score = _score(errors, goal)
+        history.append(score)
+        if len(history) > STALL_WINDOW and score > STALL_RATIO * history[-1 - STALL_WINDOW]:
+            break
+        if k == MAX_ITERATIONS or (k % 10 == 0 and time.monotonic() > deadline):
+            break
+        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:rows]
+        dq = J.T @ np.linalg.solve(J @ J.T + damping, e)
+        norm = np.linalg.norm(dq)
+        if norm > MAX_STEP:
+            dq *= MAX_STEP / norm
+        q = np.clip(q + dq, lower, upper)
+    return q, errors
+
+
+def _score(errors: tuple[float, float], goal: PoseGoal) -> float:
+    """Error in units of tolerance: <= 1 in both means within tolerance."""
+    return max(errors[0] / goal.position_tolerance, errors[1] / goal.orientation_tolerance)
+
+
+def _frame_id(model, name: str) -> int:
+    if model.existFrame(name):
+        return model.getFrameId(name)
+    links = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+    shown = links if len(links) <= 10 else [*links[:4], "...", *links[-4:]]
+    raise InvalidRequest(f"goal.pose.frame: robot {model.name} has no frame {name!r}; "
+                         f"valid frames include {', '.join(shown)}", field="goal.pose.frame")
+
+
+def _object(value, field: str, required=(), optional=()) -> dict:
+    """A JSON object with exactly the given keys allowed and the required ones present."""
+    if not isinstance(value, dict):
+        raise InvalidRequest(f"{field} must be an object with fields "
+                             f"{', '.join((*required, *optional))}", field=field)
+    known = (*required, *optional)
+    for key in value:
+        if key not in known:
+            raise InvalidRequest(f"{field}.{key} is not a known field; valid fields: "
+                                 f"{', '.join(known)}", field=f"{field}.{key}")
+    for key in required:
+        if key not in value:
+            raise InvalidRequest(f"{field}.{key} is required", field=f"{field}.{key}")
+    return value
+
+
+def _vector(value, n: int, field: str) -> np.ndarray:
+    """(n,) finite float64 array from a list of numbers or an array."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise InvalidRequest(f"{field} must be a list of {n} numbers, got {value!r}", field=field)
+    for k, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InvalidRequest(f"{field}[{k}] must be a finite number, got {v!r}", field=field)
+    return np.array(value, dtype=float)
+
+
+def _quaternion(value, field: str) -> np.ndarray:
+    """(4,) x, y, z, w unit quaternion; normalised when its norm is within QUATERNION_SLACK of 1."""
+    quat = _vector(value, 4, field)
+    norm = float(np.linalg.norm(quat))
+    if abs(norm - 1.0) >= QUATERNION_SLACK:
+        raise InvalidRequest(f"{field} must be a unit quaternion [x, y, z, w], got norm {norm:.6g}",
+                             field=field)
+    return quat / norm
+
+
+def _positive(value, field: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+            math.isfinite(value) and value > 0):
+        raise InvalidRequest(f"{field} must be a finite number > 0, got {value!r}", field=field)
+    return float(value)
