@@ -1,70 +1,208 @@
 """Time-optimal parameterization of a piecewise-linear path with TOPP-RA.
 
-Each straight segment is parameterized rest to rest, so the trajectory
-follows the planner's (verified) path exactly; blending corners is a later
-refinement.
+Each straight segment is parameterized rest to rest (the first may start, the last may end,
+moving along its own direction), so the trajectory follows the planner's (verified) path
+exactly. Constraints: joint velocity and acceleration limits, and optionally joint torques
+through inverse dynamics, tau = rnea(q, qd, qdd) (+ dry friction), against effort limits.
+
+On a straight segment q(s) = qa + s (qb - qa), so qd = (qb - qa) s' and qdd = (qb - qa) s'':
+with TOPP-RA's constant-acceleration parameterization s'' is piecewise constant and s'
+monotone between grid points, hence velocity and acceleration limits hold at every instant,
+not only at the grid points. Torques vary between grid points, so each segment's torques
+are checked at a fine time step and the segment is recomputed with tightened effort limits
+until they hold there.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+import pinocchio as pin
 import toppra
 import toppra.algorithm
 import toppra.constraint
 
+from timing.limits import as_path, boundary_velocity, distinct_waypoints, positive_vector
+from timing.timeline import ScaledSegment, Timeline, sample, stationary
 from timing.trajectory import Trajectory
-from worlds.errors import TimingFailed
+from worlds.errors import InvalidRequest, TimingFailed
 
 toppra.setup_logging("CRITICAL")
 
+_GRIDPOINTS = 101
+_TORQUE_CHECK_DT = 1e-3   # s, step of the torque check along each segment
+_TORQUE_RETRIES = 8
+
+
+@dataclass(frozen=True)
+class TorqueLimit:
+    """Joint torque constraint: |rnea(model, q, qd, qdd) + friction sign(qd)| <= effort_limit.
+
+    model: pinocchio model with nq == nv == dof (fixed; each call makes its own Data);
+    effort_limit: (dof,) N m; friction: (dof,) N m dry-friction torques, None for none.
+    """
+
+    model: pin.Model
+    effort_limit: np.ndarray
+    friction: np.ndarray | None = None
+
+    @classmethod
+    def of(cls, torque) -> TorqueLimit:
+        """A TorqueLimit from itself or a (model, effort_limit[, friction]) tuple."""
+        if isinstance(torque, TorqueLimit):
+            return torque
+        if not isinstance(torque, tuple) or len(torque) not in (2, 3):
+            raise InvalidRequest("torque must be (model, effort_limit) or (model, effort_limit, "
+                                 "friction)", field="torque")
+        model, effort = torque[0], torque[1]
+        friction = torque[2] if len(torque) == 3 else None
+        dof = model.nv
+        if model.nq != dof:
+            raise InvalidRequest(f"torque model has nq={model.nq} != nv={dof}", field="torque")
+        effort = positive_vector("effort_limit", effort, dof)
+        if friction is not None:
+            friction = np.asarray(friction, dtype=np.float64)
+            if friction.shape != (dof,) or not np.all(np.isfinite(friction) & (friction >= 0)):
+                raise InvalidRequest(f"friction must be ({dof},) finite values >= 0",
+                                     field="torque")
+        return cls(model=model, effort_limit=effort, friction=friction)
+
+
+@dataclass(frozen=True)
+class ToppraSegment:
+    """A TOPP-RA trajectory of one straight segment, evaluated in local time tau (s)."""
+
+    trajectory: object
+    duration: float
+
+    def __call__(self, tau: np.ndarray, order: int) -> np.ndarray | None:
+        return None if order > 2 else self.trajectory(tau, order)
+
 
 def toppra_trajectory(path: np.ndarray, velocity_limit: np.ndarray, acceleration_limit: np.ndarray,
-                      dt: float) -> Trajectory:
-    """Time-optimal rest-to-rest motion along each segment of `path`.
+                      dt: float, *, torque: TorqueLimit | tuple | None = None,
+                      start_velocity=None, goal_velocity=None,
+                      duration: float | None = None) -> Trajectory:
+    """Time-optimal motion along each segment of `path`, at rest at interior waypoints.
 
     path: (N, dof) rad waypoints; velocity_limit, acceleration_limit: (dof,) rad/s, rad/s^2
-    (already scaled); dt: s, sampling period of the result.
+    (already scaled); dt: s, sampling period of the result. torque: optional TorqueLimit or
+    (model, effort_limit[, friction]). start_velocity, goal_velocity: (dof,) rad/s, each
+    along its segment (TOPP-RA keeps to the path); None for rest. duration: s target, by
+    uniform time scaling (rest at both ends only).
     """
-    segments = []
-    for qa, qb in zip(path[:-1], path[1:]):
-        if np.max(np.abs(qb - qa)) < 1e-12:
-            continue
-        segments.append(_segment(qa, qb, velocity_limit, acceleration_limit))
-    if not segments:
-        q = path[:1].copy()
-        z = np.zeros_like(q)
-        return Trajectory(t=np.zeros(1), q=q, qd=z, qdd=z.copy())
-    ends = np.cumsum([s.duration for s in segments])
-    starts = ends - [s.duration for s in segments]
-    total = float(ends[-1])
-    t = np.arange(0.0, total, dt)
-    if total - t[-1] > 1e-9:
-        t = np.append(t, total)
-    else:
-        t[-1] = total
-    which = np.minimum(np.searchsorted(ends, t, side="right"), len(segments) - 1)
+    path = distinct_waypoints(as_path(path))
+    vlim = positive_vector("velocity_limit", velocity_limit, path.shape[1])
+    alim = positive_vector("acceleration_limit", acceleration_limit, path.shape[1])
+    v0 = boundary_velocity("start_velocity", start_velocity, vlim)
+    vf = boundary_velocity("goal_velocity", goal_velocity, vlim)
+    limit = None if torque is None else TorqueLimit.of(torque)
     dof = path.shape[1]
-    q, qd, qdd = (np.empty((len(t), dof)) for _ in range(3))
-    for k, seg in enumerate(segments):
-        mask = which == k
-        if not mask.any():
-            continue
-        local = np.clip(t[mask] - starts[k], 0.0, seg.duration)
-        q[mask], qd[mask], qdd[mask] = seg(local), seg(local, 1), seg(local, 2)
-    q[-1], qd[-1] = path[-1], 0.0
-    return Trajectory(t=t, q=q, qd=qd, qdd=qdd)
+    if len(path) == 1:
+        if np.any(v0) or np.any(vf):
+            raise InvalidRequest("a single-waypoint path cannot start or end moving",
+                                 field="timing.start_velocity")
+        return stationary(path[0], dt, duration)
+    n = len(path) - 1
+    segments = []
+    for k in range(n):
+        qa, qb = path[k], path[k + 1]
+        sd_start = _path_speed(v0, qb - qa, "start_velocity") if k == 0 else 0.0
+        sd_end = _path_speed(vf, qb - qa, "goal_velocity") if k == n - 1 else 0.0
+        segments.append(_segment(qa, qb, vlim, alim, limit, sd_start, sd_end))
+    timeline = Timeline(segments, dof, has_jerk=False)
+    if duration is not None:
+        timeline = _stretched(timeline, duration, v0, vf)
+    return sample(timeline, dt, end_time=duration, path=path)
 
 
-def _segment(qa, qb, vlim, alim):
+def _stretched(timeline: Timeline, duration: float, v0, vf) -> Timeline:
+    fastest = timeline.duration
+    if duration < fastest:
+        raise TimingFailed(f"duration {duration:g} s is shorter than the time-optimal "
+                           f"trajectory ({fastest:.6g} s)", field="timing.duration")
+    if np.any(v0) or np.any(vf):
+        raise TimingFailed("toppra: a duration target needs rest at both ends (uniform time "
+                           "scaling would change the start/goal velocity); use cubic, quintic or "
+                           "ruckig", field="timing.duration")
+    return timeline.scaled(duration / fastest)
+
+
+def _path_speed(v: np.ndarray, d: np.ndarray, name: str) -> float:
+    """s' (1/s) with v = s' d, s' >= 0, for a boundary velocity v (dof,) along segment d."""
+    if not np.any(v):
+        return 0.0
+    c = float(v @ d / (d @ d))
+    if c < 0.0 or np.max(np.abs(v - c * d)) > 1e-9 * np.max(np.abs(v)):
+        raise InvalidRequest(f"toppra keeps to the path, so {name} must point along its "
+                             "segment; methods cubic, quintic and ruckig take any boundary "
+                             "velocity", field=f"timing.{name}")
+    return c
+
+
+def _segment(qa, qb, vlim, alim, torque: TorqueLimit | None, sd_start: float, sd_end: float):
+    """The time-optimal motion qa -> qb as a Segment in real time.
+
+    TOPP-RA solves it in a time unit tau of about the segment's own duration (limits
+    vlim tau, alim tau^2, torques rnea(q, qd / tau, qdd / tau^2)), so that s' and s'' are of
+    order one even for very short segments, where the unscaled solver fails.
+    """
+    d = np.abs(qb - qa)
+    tau = float(np.max(np.maximum(d / vlim, 2.0 * np.sqrt(d / alim))))
     line = toppra.SplineInterpolator([0.0, 1.0], np.vstack([qa, qb]), bc_type="natural")
-    constraints = [
-        toppra.constraint.JointVelocityConstraint(np.column_stack([-vlim, vlim])),
-        toppra.constraint.JointAccelerationConstraint(np.column_stack([-alim, alim])),
+    v, a = vlim * tau, alim * tau ** 2
+    kinematic = [
+        toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
+        toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a])),
     ]
-    instance = toppra.algorithm.TOPPRA(constraints, line, gridpoints=np.linspace(0, 1, 101),
+    ends = (sd_start * tau, sd_end * tau)
+    if torque is None:
+        return ScaledSegment(_solve(kinematic, line, qa, qb, *ends), tau)
+    data = torque.model.createData()
+    friction = np.zeros(len(qa)) if torque.friction is None else torque.friction
+
+    def inv_dyn(q, qd, qdd):
+        return pin.rnea(torque.model, data, np.asarray(q, dtype=np.float64),
+                        np.asarray(qd, dtype=np.float64) / tau,
+                        np.asarray(qdd, dtype=np.float64) / tau ** 2)
+
+    bound = torque.effort_limit.copy()
+    for _ in range(_TORQUE_RETRIES):
+        effort = toppra.constraint.JointTorqueConstraint(
+            inv_dyn, np.column_stack([-bound, bound]), friction,
+            discretization_scheme=toppra.constraint.DiscretizationType.Interpolation)
+        segment = ScaledSegment(_solve(kinematic + [effort], line, qa, qb, *ends, torque=True),
+                                tau)
+        ratio = _torque_ratio(segment, torque, data, friction)
+        if ratio <= 1.0:
+            return segment
+        bound = bound / (ratio * (1.0 + 1e-4))
+    raise TimingFailed(f"toppra: torques along the segment {np.round(qa, 4).tolist()} -> "
+                       f"{np.round(qb, 4).tolist()} still exceed the effort limits between grid "
+                       "points", field="torque")
+
+
+def _solve(constraints, line, qa, qb, sd_start, sd_end, torque: bool = False) -> ToppraSegment:
+    instance = toppra.algorithm.TOPPRA(constraints, line,
+                                       gridpoints=np.linspace(0, 1, _GRIDPOINTS),
                                        parametrizer="ParametrizeConstAccel")
-    traj = instance.compute_trajectory(0.0, 0.0)
+    traj = instance.compute_trajectory(sd_start, sd_end)
     if traj is None:
-        raise TimingFailed(f"TOPP-RA found no feasible parameterization of the segment "
-                           f"{np.round(qa, 4).tolist()} -> {np.round(qb, 4).tolist()}")
-    return traj
+        why = " within the effort limits" if torque else ""
+        raise TimingFailed(f"TOPP-RA found no feasible parameterization{why} of the segment "
+                           f"{np.round(qa, 4).tolist()} -> {np.round(qb, 4).tolist()}",
+                           field="torque" if torque else "timing.method")
+    return ToppraSegment(traj, float(traj.duration))
+
+
+def _torque_ratio(segment, torque: TorqueLimit, data, friction) -> float:
+    """max over joints and a fine time grid of |tau| / effort_limit along one segment."""
+    t = np.linspace(0.0, segment.duration,
+                    max(int(np.ceil(segment.duration / _TORQUE_CHECK_DT)) + 1, 201))
+    q, qd, qdd = segment(t, 0), segment(t, 1), segment(t, 2)
+    worst = 0.0
+    for k in range(len(t)):
+        w = pin.rnea(torque.model, data, q[k], qd[k], qdd[k]) + friction * np.sign(qd[k])
+        worst = max(worst, float(np.max(np.abs(w) / torque.effort_limit)))
+    return worst
