@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from collections import OrderedDict
+from dataclasses import dataclass
 
 import numpy as np
 from ompl import base as ob
@@ -13,23 +14,10 @@ from ompl import util as ou
 from collision import CollisionChecker
 from planner.options import PlannerOptions
 from planner.registry import PLANNERS
+from planner.result import PlanResult
 from worlds.errors import PlanningFailed, PlanningTimedOut
 
 ou.setLogLevel(ou.LOG_NONE)
-
-
-@dataclass(frozen=True)
-class PlanResult:
-    """A collision-free joint path and how it was found.
-
-    path: (N, dof) rad waypoints, start first, goal last; times in seconds.
-    """
-
-    path: np.ndarray
-    seed: int
-    planning_time: float
-    simplify_time: float
-    stats: dict = field(default_factory=dict)
 
 
 class _EdgeValidator(ob.MotionValidator):
@@ -50,60 +38,103 @@ def _to_array(state, dof: int) -> np.ndarray:
     return np.array([state[i] for i in range(dof)])
 
 
-def plan(checker: CollisionChecker, start: np.ndarray, goal: np.ndarray,
-         options: PlannerOptions) -> PlanResult:
-    """Plan a free path from start to goal (both (dof,) rad, already known valid).
+@dataclass
+class _Setup:
+    """An OMPL space, planner and validators bound to one checker (kept alive together:
+    OMPL calls back into the Python objects)."""
 
+    checker: CollisionChecker
+    si: ob.SpaceInformation
+    planner: ob.Planner
+    validator: _EdgeValidator
+    states_checked: list
+    queries: int = 0
+
+
+class RoadmapCache:
+    """Multi-query roadmaps (PRM, PRM*) per checker, planner type and parameters, reused
+    across requests and grown by each query that needs more (notes 5.3). Least recently
+    used entries are dropped beyond `size`. Not thread-safe: one per worker."""
+
+    def __init__(self, size: int = 8):
+        self.size = size
+        self._items: OrderedDict[tuple, _Setup] = OrderedDict()
+
+    def get(self, checker: CollisionChecker, options: PlannerOptions) -> _Setup | None:
+        key = _roadmap_key(checker, options)
+        setup = self._items.get(key)
+        if setup is None or setup.checker is not checker:
+            return None
+        self._items.move_to_end(key)
+        return setup
+
+    def put(self, checker: CollisionChecker, options: PlannerOptions, setup: _Setup) -> None:
+        self._items[_roadmap_key(checker, options)] = setup
+        while len(self._items) > self.size:
+            self._items.popitem(last=False)
+
+    def clear(self) -> None:
+        self._items.clear()
+
+
+def _roadmap_key(checker: CollisionChecker, options: PlannerOptions) -> tuple:
+    return id(checker), options.type, tuple(sorted(options.params.items()))
+
+
+def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
+              options: PlannerOptions, roadmaps: RoadmapCache | None = None) -> PlanResult:
+    """Plan a free path from start ((dof,) rad) to any of goals ((k, dof) rad), all
+    already known valid.
+
+    With `roadmaps`, PRM and PRM* reuse the roadmap of earlier queries on the same checker
+    (unless options.fresh_roadmap); a reused roadmap's samples depend on the queries before,
+    so only a fresh one is reproducible from the seed alone.
     Raises PlanningTimedOut when nothing is found within the time limit and
     PlanningFailed when the planner stops without an exact solution.
     """
-    robot = checker.robot
-    dof = robot.dof
+    dof = checker.robot.dof
+    spec = PLANNERS[options.type]
     seed = options.seed if options.seed is not None else int(np.random.default_rng().integers(1, 2**31 - 1))
     # OMPL seeds every RNG it creates from this sequence: fresh objects per request
     # after setSeed make the run reproducible.
     ou.RNG.setSeed(seed)
-    space = ob.RealVectorStateSpace(dof)
-    bounds = ob.RealVectorBounds(dof)
-    for k in range(dof):
-        bounds.setLow(k, float(robot.lower[k]))
-        bounds.setHigh(k, float(robot.upper[k]))
-    space.setBounds(bounds)
-    si = ob.SpaceInformation(space)
-    states_checked = [0]
-
-    def is_valid(state) -> bool:
-        states_checked[0] += 1
-        return checker.is_valid(_to_array(state, dof))
-
-    si.setStateValidityChecker(is_valid)
-    validator = _EdgeValidator(si, checker, dof)
-    si.setMotionValidator(validator)
-    si.setup()
+    setup = None
+    if roadmaps is not None and spec.multi_query and not options.fresh_roadmap:
+        setup = roadmaps.get(checker, options)
+    reused = setup is not None
+    if setup is None:
+        setup = _new_setup(checker, options)
+        if roadmaps is not None and spec.multi_query:
+            roadmaps.put(checker, options, setup)
+    else:
+        setup.planner.clearQuery()
+    si, planner, validator = setup.si, setup.planner, setup.validator
+    edges_before, states_before = validator.edges, setup.states_checked[0]
+    setup.queries += 1
 
     pdef = ob.ProblemDefinition(si)
-    start_state, goal_state = si.allocState(), si.allocState()
-    for k in range(dof):
-        start_state[k] = float(start[k])
-        goal_state[k] = float(goal[k])
-    pdef.setStartAndGoalStates(start_state, goal_state)
-    spec = PLANNERS[options.type]
+    pdef.addStartState(_state(si, start))
+    goals = np.atleast_2d(goals)
+    if len(goals) == 1:
+        pdef.setGoalState(_state(si, goals[0]))
+    else:
+        goal_set = ob.GoalStates(si)
+        for g in goals:
+            goal_set.addState(_state(si, g))
+        pdef.setGoal(goal_set)
     if spec.optimizing:
         pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-    planner = spec.cls(si)
-    for key, value in options.params.items():
-        setter, kind = spec.params[key]
-        getattr(planner, setter)(kind(value))
     planner.setProblemDefinition(pdef)
     planner.setup()
 
     t0 = time.perf_counter()
+    time_limit = float(options.time_limit)
     if spec.optimizing and options.stop_on_first_solution:
         status = planner.solve(ob.plannerOrTerminationCondition(
-            ob.timedPlannerTerminationCondition(options.time_limit),
+            ob.timedPlannerTerminationCondition(time_limit),
             ob.exactSolnPlannerTerminationCondition(pdef)))
     else:
-        status = planner.solve(options.time_limit)
+        status = planner.solve(time_limit)
     planning_time = time.perf_counter() - t0
     status_type = status.getStatus()
     if status_type != ob.PlannerStatus.EXACT_SOLUTION or not pdef.hasExactSolution():
@@ -123,10 +154,50 @@ def plan(checker: CollisionChecker, start: np.ndarray, goal: np.ndarray,
         simplifier.reduceVertices(path)
     simplify_time = time.perf_counter() - t1
     waypoints = np.array([_to_array(path.getState(i), dof) for i in range(path.getStateCount())])
-    waypoints[0], waypoints[-1] = start, goal
+    end = goals[np.argmin(np.abs(goals - waypoints[-1]).max(axis=1))]
+    waypoints[0], waypoints[-1] = start, end
     if not checker.check_path(waypoints):
         raise PlanningFailed("the planner's path failed re-validation")
+    stats = {"states_checked": setup.states_checked[0] - states_before,
+             "edges_checked": validator.edges - edges_before, "waypoints": len(waypoints)}
+    if spec.multi_query:
+        stats.update(roadmap_milestones=planner.milestoneCount(), roadmap_edges=planner.edgeCount(),
+                     roadmap_reused=reused, roadmap_queries=setup.queries)
     return PlanResult(path=waypoints, seed=seed, planning_time=planning_time,
-                      simplify_time=simplify_time,
-                      stats={"states_checked": states_checked[0], "edges_checked": validator.edges,
-                             "waypoints": len(waypoints)})
+                      simplify_time=simplify_time, stats=stats)
+
+
+def _new_setup(checker: CollisionChecker, options: PlannerOptions) -> _Setup:
+    robot = checker.robot
+    dof = robot.dof
+    space = ob.RealVectorStateSpace(dof)
+    bounds = ob.RealVectorBounds(dof)
+    for k in range(dof):
+        bounds.setLow(k, float(robot.lower[k]))
+        bounds.setHigh(k, float(robot.upper[k]))
+    space.setBounds(bounds)
+    si = ob.SpaceInformation(space)
+    states_checked = [0]
+
+    def is_valid(state) -> bool:
+        states_checked[0] += 1
+        return checker.is_valid(_to_array(state, dof))
+
+    si.setStateValidityChecker(is_valid)
+    validator = _EdgeValidator(si, checker, dof)
+    si.setMotionValidator(validator)
+    si.setup()
+    spec = PLANNERS[options.type]
+    planner = spec.cls(si)
+    for key, value in options.params.items():
+        setter, kind = spec.params[key]
+        getattr(planner, setter)(kind(value))
+    return _Setup(checker=checker, si=si, planner=planner, validator=validator,
+                  states_checked=states_checked)
+
+
+def _state(si: ob.SpaceInformation, q: np.ndarray):
+    state = si.allocState()
+    for k in range(len(q)):
+        state[k] = float(q[k])
+    return state

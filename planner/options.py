@@ -11,7 +11,8 @@ from planner.registry import PLANNERS
 from worlds.errors import InvalidRequest
 from worlds.options import option, validate
 
-PLANNER_TYPES = tuple(PLANNERS)
+POTENTIAL_FIELD = "potential_field"
+PLANNER_TYPES = (*PLANNERS, POTENTIAL_FIELD)
 
 
 @dataclass(frozen=True)
@@ -29,12 +30,21 @@ class PlannerOptions:
                                       "{\"range\": 0.5} (names per planner: see README)")
     stop_on_first_solution: bool = option(False, "optimizing planners: stop at the first "
                                                  "solution instead of using the whole time limit")
+    fresh_roadmap: bool = option(False, "prm, prmstar: build a new roadmap instead of reusing "
+                                        "(and growing) the one earlier queries on this world "
+                                        "built; only a fresh roadmap is reproducible from the seed")
     resolution: float = option(0.05, "largest joint step between the states an edge check "
                                      "starts from (edges are certified in between)",
                                minimum=1e-4, maximum=0.5, unit="rad")
 
     def __post_init__(self):
         validate(self)
+        if self.type == POTENTIAL_FIELD:
+            from planner.potential_field import potential_field_params  # imports the checker
+
+            potential_field_params(self.params)
+            object.__setattr__(self, "params", MappingProxyType(dict(self.params or {})))
+            return
         spec = PLANNERS[self.type]
         for key, value in (self.params or {}).items():
             if key not in spec.params:

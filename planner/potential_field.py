@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from collision import CollisionChecker
-from planner.ompl_planner import PlanResult
+from planner.result import PlanResult
 from worlds.errors import InvalidRequest, PlanningFailed, PlanningTimedOut
 from worlds.model import World
 

@@ -14,12 +14,13 @@ from ompl import geometric as og
 @dataclass(frozen=True)
 class PlannerSpec:
     """An OMPL planner: its class name, whether it optimizes path length (and then uses its
-    whole time limit unless told to stop on the first solution), and its parameters as
-    {request name: (OMPL setter, type)}."""
+    whole time limit unless told to stop on the first solution), its parameters as
+    {request name: (OMPL setter, type)}, and whether its roadmap serves many queries."""
 
     ompl_class: str
     optimizing: bool
     params: dict[str, tuple[str, type]]
+    multi_query: bool = False
 
     @property
     def cls(self):
@@ -38,8 +39,9 @@ _KPIECE = {**_RANGE, "border_fraction": ("setBorderFraction", float),
            "min_valid_path_fraction": ("setMinValidPathFraction", float)}
 
 PLANNERS: dict[str, PlannerSpec] = {
-    "prm": PlannerSpec("PRM", False, {"max_nearest_neighbors": ("setMaxNearestNeighbors", int)}),
-    "prmstar": PlannerSpec("PRMstar", True, {}),
+    "prm": PlannerSpec("PRM", False, {"max_nearest_neighbors": ("setMaxNearestNeighbors", int)},
+                       multi_query=True),
+    "prmstar": PlannerSpec("PRMstar", True, {}, multi_query=True),
     "rrt": PlannerSpec("RRT", False, {**_RANGE, **_GOAL_BIAS}),
     "rrtconnect": PlannerSpec("RRTConnect", False, dict(_RANGE)),
     "rrtstar": PlannerSpec("RRTstar", True, _RRTSTAR),

@@ -15,7 +15,7 @@ import numpy as np
 
 from collision import CollisionChecker
 from dynamics import check_torque, simulate_tracking
-from planner import plan
+from planner import PoseGoal, RoadmapCache, plan, solve_pose
 from service.request import PlanRequest, WorldSpec, parse_request, request_id_of
 from service.response import PlanResponse
 from timing import time_parameterize
@@ -29,6 +29,10 @@ from worlds.errors import (InvalidGoal, InvalidRequest, InvalidStart, Status, To
                            WorldFileError, ZenplanError)
 
 log = logging.getLogger("zenplan")
+
+
+# PRM roadmaps reused across the requests this process serves (multi-query)
+ROADMAPS = RoadmapCache()
 
 
 @lru_cache(maxsize=16)
@@ -75,15 +79,22 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
         world, start, goal = load_problem(request)
         checker = checker_for(world, request.planner.resolution)
         _require_valid(checker, start, "start", InvalidStart)
-        _require_valid(checker, goal, "goal", InvalidGoal)
+        if not isinstance(goal, PoseGoal):
+            _require_valid(checker, goal, "goal", InvalidGoal)
     robot = world.robot
 
     with _timed(timings, "plan"):
-        result = plan(checker, start, goal, request.planner)
+        ik_stats = {}
+        if isinstance(goal, PoseGoal):
+            t0 = time.perf_counter()
+            goal = np.array(solve_pose(checker, goal, seed=request.planner.seed or 1, near=start,
+                                       time_limit=request.planner.time_limit))
+            ik_stats = {"ik_solutions": len(goal), "ik_time_s": time.perf_counter() - t0}
+        result = plan(checker, start, goal, request.planner, ROADMAPS)
     response.seed = result.seed
     response.path = result.path
     response.planner_stats = {"planning_time_s": result.planning_time,
-                              "simplify_time_s": result.simplify_time, **result.stats}
+                              "simplify_time_s": result.simplify_time, **ik_stats, **result.stats}
 
     with _timed(timings, "timing"):
         traj = time_parameterize(result.path, robot.velocity_limit, robot.acceleration_limit,
@@ -109,8 +120,9 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
                         f"tracking max error {tracking.max_error:.2e} rad")
 
 
-def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray]:
-    """The world and the start and goal configurations (rad) a request names."""
+def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray | PoseGoal]:
+    """The world and the start and goal configurations (rad) a request names (a pose goal
+    stays a PoseGoal: IK needs the checker)."""
     problem = None
     if request.moveit_request is not None:
         problem = load_moveit_request(Path(request.moveit_request))
@@ -152,6 +164,8 @@ def _moveit_world(urdf, srdf, scene, group, joint_values: tuple) -> World:
 
 def _resolve(world: World, value, name: str) -> np.ndarray:
     """A configuration from a joint vector, a {joint: value} map or a name the world defines."""
+    if isinstance(value, PoseGoal):
+        return value
     dof = world.robot.dof
     if isinstance(value, dict):
         missing = [j for j in world.robot.joint_names if j not in value]

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from dynamics.options import DynamicsOptions, TrackingOptions
+from planner.ik import PoseGoal, pose_goal_from_json
 from planner.options import PlannerOptions
 from timing.options import TimingOptions
 from worlds.errors import InvalidRequest
@@ -42,13 +43,14 @@ class PlanRequest:
     """What to plan: a world, a start and a goal, and options per stage.
 
     world: built-in name, world file path, or a WorldSpec. start, goal: joint vectors (rad),
-    names of configurations the world defines, or {joint name: value} maps; both may
-    come from `moveit_request` (a MotionPlanRequest YAML path) instead.
+    names of configurations the world defines, or {joint name: value} maps; the goal may
+    also be an end-effector pose (solved by IK); both may come from `moveit_request`
+    (a MotionPlanRequest YAML path) instead.
     """
 
     world: str | WorldSpec
     start: Configuration | None
-    goal: Configuration | None
+    goal: Configuration | PoseGoal | None
     id: str | None = None
     moveit_request: str | None = None
     attached: tuple[str, ...] = ()   # JSON text of each attached object (hashable, for caching)
@@ -128,6 +130,8 @@ def _configuration(payload: dict, name: str, optional: bool = False) -> Configur
         return None
     if isinstance(value, str) and value:
         return value
+    if name == "goal" and isinstance(value, dict) and "pose" in value:
+        return pose_goal_from_json(value, "goal")
     if isinstance(value, dict) and value:
         for joint, v in value.items():
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
@@ -165,6 +169,26 @@ def request_schema() -> dict:
         {"type": "object", "additionalProperties": {"type": "number"},
          "description": "joint positions by joint name, rad"},
         {"type": "string", "description": "name of a configuration the world defines"}]}
+    pose_goal = {"type": "object", "required": ["pose"], "additionalProperties": False,
+                 "description": "end-effector pose goal, solved by damped least-squares IK",
+                 "properties": {
+                     "pose": {"type": "object", "required": ["frame", "position"],
+                              "additionalProperties": False, "properties": {
+                                  "frame": {"type": "string", "description": "robot frame (link)"},
+                                  "position": {"type": "array", "items": {"type": "number"},
+                                               "minItems": 3, "maxItems": 3,
+                                               "description": "m, world frame"},
+                                  "orientation_xyzw": {"type": ["array", "null"],
+                                                       "items": {"type": "number"},
+                                                       "minItems": 4, "maxItems": 4,
+                                                       "description": "unit quaternion; omit "
+                                                                      "for position only"}}},
+                     "tolerance": {"type": "object", "additionalProperties": False,
+                                   "properties": {
+                                       "position": {"type": "number", "exclusiveMinimum": 0,
+                                                    "description": "m, default 0.001"},
+                                       "orientation": {"type": "number", "exclusiveMinimum": 0,
+                                                       "description": "rad, default 0.01"}}}}}
     world_files = {"type": "object", "required": ["urdf"], "additionalProperties": False,
                    "properties": {
                        "urdf": {"type": "string", "description": "robot URDF path"},
@@ -184,7 +208,8 @@ def request_schema() -> dict:
                      "(in the link frame), mass (kg), touch_links",
                      "items": {"type": "object", "required": ["link", "type"]}},
         "start": {**configuration, "description": "start configuration"},
-        "goal": {**configuration, "description": "goal configuration"},
+        "goal": {"oneOf": [*configuration["oneOf"], pose_goal],
+                 "description": "goal configuration, or end-effector pose"},
     }
     for name, cls in _BLOCKS.items():
         props[name] = json_schema(cls)

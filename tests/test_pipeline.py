@@ -93,3 +93,50 @@ def test_schema_lists_every_block():
     for block in ("planner", "timing", "dynamics", "tracking"):
         assert schema["properties"][block]["additionalProperties"] is False
     assert schema["properties"]["planner"]["properties"]["time_limit"]["default"] == 5.0
+
+
+def _hand_pose(q):
+    """World pose of arm7_hand at q, by pinocchio FK (independent of the IK solver)."""
+    import pinocchio as pin
+
+    from worlds import load_world
+
+    model = load_world("arm7_table").robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
+    M = data.oMf[model.getFrameId("arm7_hand")]
+    return M.translation.copy(), pin.Quaternion(M.rotation).coeffs().copy()   # xyzw
+
+
+def test_pose_goal_is_reached_within_tolerance():
+    from worlds import load_world
+
+    goal_q = load_world("arm7_table").configurations["goal"]
+    position, quat = _hand_pose(goal_q)
+    request = {"world": "arm7_table", "start": "start",
+               "goal": {"pose": {"frame": "arm7_hand", "position": position.tolist(),
+                                 "orientation_xyzw": quat.tolist()},
+                        "tolerance": {"position": 1e-3, "orientation": 1e-2}}}
+    response = run(request)
+    assert response.status is Status.SUCCESS, response.message
+    assert response.planner_stats["ik_solutions"] >= 1
+    reached, reached_quat = _hand_pose(response.path[-1])
+    assert np.linalg.norm(reached - position) <= 1e-3
+    assert 2 * np.arccos(min(1.0, abs(float(reached_quat @ quat)))) <= 1e-2
+    np.testing.assert_allclose(response.trajectory["q"][-1], response.path[-1], atol=1e-9)
+
+
+def test_unreachable_pose_goal_is_invalid_goal():
+    response = run({"world": "arm7_table", "start": "start",
+                    "goal": {"pose": {"frame": "arm7_hand", "position": [3.0, 0.0, 0.5]}}})
+    assert response.status is Status.INVALID_GOAL
+    assert response.field == "goal.pose"
+    bad = run({"world": "arm7_table", "start": "start",
+               "goal": {"pose": {"frame": "nope", "position": [0.5, 0.0, 0.5]}}})
+    assert bad.status is Status.INVALID_REQUEST and bad.field == "goal.pose.frame"
+
+
+def test_potential_field_runs_through_the_pipeline():
+    response = run({**BASE, "planner": {"type": "potential_field", "seed": 2}})
+    assert response.status is Status.SUCCESS, response.message
+    assert response.planner_stats["iterations"] > 0

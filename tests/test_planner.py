@@ -78,3 +78,64 @@ def test_every_registered_setter_exists():
     for spec in PLANNERS.values():
         for setter, _ in spec.params.values():
             assert hasattr(spec.cls, setter), (spec.ompl_class, setter)
+
+
+def _length(path: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+
+def test_optimizing_planners_beat_rrtconnect_on_path_length(world):
+    """Over 20 seeds without simplification, RRT* and PRM* (path-length objective, whole
+    time limit) return shorter paths on average than RRT-Connect."""
+    checker = CollisionChecker(world)
+    start, goal = world.configurations["start"], world.configurations["goal"]
+
+    def mean_length(planner_type, time_limit):
+        return np.mean([_length(plan(checker, start, goal, PlannerOptions(
+            type=planner_type, seed=seed, simplify=False, time_limit=time_limit)).path)
+            for seed in range(1, 21)])
+
+    connect = mean_length("rrtconnect", 1.0)
+    assert mean_length("rrtstar", 0.2) < connect
+    assert mean_length("prmstar", 0.2) < connect
+
+
+def test_goal_sets_reach_one_of_their_states(world):
+    checker = CollisionChecker(world)
+    goals = np.array([world.configurations["goal"], world.configurations["folded"]])
+    result = plan(checker, world.configurations["start"], goals, PlannerOptions(seed=5))
+    assert any(np.array_equal(result.path[-1], g) for g in goals)
+    assert not DenseChecker(world).path_collides(result.path, PlannerOptions().resolution / 10)
+
+
+def test_prm_reuses_and_grows_its_roadmap_across_queries(world):
+    from planner import RoadmapCache
+
+    checker = CollisionChecker(world)
+    roadmaps = RoadmapCache()
+    options = PlannerOptions(type="prm", seed=7, time_limit=1.0)
+    start, goal, folded = (world.configurations[k] for k in ("start", "goal", "folded"))
+    first = plan(checker, start, goal, options, roadmaps)
+    second = plan(checker, folded, goal, options, roadmaps)
+    assert not first.stats["roadmap_reused"] and second.stats["roadmap_reused"]
+    assert second.stats["roadmap_queries"] == 2
+    assert second.stats["roadmap_milestones"] >= first.stats["roadmap_milestones"] > 0
+    for result in (first, second):
+        assert not DenseChecker(world).path_collides(result.path, options.resolution / 10)
+    fresh = plan(checker, start, goal, PlannerOptions(type="prm", seed=7, time_limit=1.0,
+                                                      fresh_roadmap=True), roadmaps)
+    assert not fresh.stats["roadmap_reused"]
+    np.testing.assert_array_equal(fresh.path, first.path)   # a fresh roadmap is reproducible
+
+
+def test_integer_time_limits_are_accepted(world):
+    checker = CollisionChecker(world)
+    result = plan(checker, world.configurations["start"], world.configurations["goal"],
+                  PlannerOptions(time_limit=2, seed=3))
+    assert len(result.path) >= 3
+
+
+def test_potential_field_parameters_are_validated_in_the_request_options():
+    with pytest.raises(InvalidRequest, match="not a parameter of potential_field"):
+        PlannerOptions(type="potential_field", params={"range": 1.0})
+    assert PlannerOptions(type="potential_field", params={"rho0": 0.2}).params["rho0"] == 0.2
