@@ -81,6 +81,18 @@ def test_edges_reported_free_are_free_at_a_thousandth_of_a_radian():
     assert free >= 5 and blocked >= 1
 
 
+def test_planned_paths_are_free_at_a_thousandth_of_a_radian():
+    """RRT-Connect on two problems per family; every edge of the simplified path is
+    re-checked at 1e-3 rad steps by the independent FCL checker."""
+    from planner import PlannerOptions, plan
+
+    for family, scene, request in [p for k, p in enumerate(problems()) if k % 100 in (3, 50)]:
+        world, start, goal = load(scene, request)
+        result = plan(CollisionChecker(world), start, goal, PlannerOptions(seed=1, time_limit=10.0))
+        np.testing.assert_array_equal(result.path[[0, -1]], [start, goal])
+        assert not DenseChecker(world).path_collides(result.path, 1e-3), (family, request.stem)
+
+
 def test_hand_folded_into_the_base_is_a_self_collision():
     world = moveit_world(URDF, SRDF)
     checker = CollisionChecker(world)
