@@ -5,6 +5,7 @@ Every front end (Zenoh server, `zenplan plan`, batch) calls `run`.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import time
@@ -18,15 +19,16 @@ from dynamics import check_torque, simulate_tracking
 from planner import PoseGoal, RoadmapCache, plan, solve_pose
 from service.request import PlanRequest, WorldSpec, parse_request, request_id_of
 from service.response import PlanResponse
-from timing import time_parameterize
+from timing import limits_block, time_parameterize
+from verify import verify_trajectory
 from worlds import World, load_world
 from worlds.erd import PREFIX as ERD_PREFIX
 from worlds.erd import erd_paths
 from worlds.loader import attachment_from
 from worlds.moveit import load_moveit_request, moveit_world
 from worlds.payload import attach
-from worlds.errors import (InvalidGoal, InvalidRequest, InvalidStart, Status, TorqueInfeasible,
-                           WorldFileError, ZenplanError)
+from worlds.errors import (InvalidGoal, InvalidRequest, InvalidStart, Status, TimingFailed,
+                           TorqueInfeasible, WorldFileError, ZenplanError)
 
 log = logging.getLogger("zenplan")
 
@@ -97,19 +99,39 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
                               "simplify_time_s": result.simplify_time, **ik_stats, **result.stats}
 
     with _timed(timings, "timing"):
-        traj = time_parameterize(result.path, robot.velocity_limit, robot.acceleration_limit,
-                                 request.timing)
-    response.trajectory = {"t": traj.t, "q": traj.q, "qd": traj.qd, "qdd": traj.qdd}
+        traj = _time_law(result.path, robot, request.timing)
+    response.limits = _limits(robot, request.timing)
 
     with _timed(timings, "dynamics"):
-        report = check_torque(robot.model, robot.effort_limit, traj)
-    response.trajectory["tau"] = report.tau
+        report = _torque_check(robot, traj, request)
+
+    with _timed(timings, "verify"):
+        verification = verify_trajectory(traj, checker, response.limits, request.verify,
+                                         model=robot.model)
+        if not verification.collision_free and request.timing.method in LAWS_LEAVING_THE_PATH:
+            # the corner-cutting law's motion collides: follow the certified path exactly
+            fallback = dataclasses.replace(request.timing, method="toppra")
+            traj = _time_law(result.path, robot, fallback)
+            report = _torque_check(robot, traj, request)
+            response.limits = _limits(robot, fallback)
+            verification = verify_trajectory(traj, checker, response.limits, request.verify,
+                                             model=robot.model)
+            response.timing_fallback = "toppra"
+    response.trajectory = {"t": traj.t, "q": traj.q, "qd": traj.qd, "qdd": traj.qdd,
+                           "tau": report.tau}
+    if traj.qddd is not None:
+        response.trajectory["qddd"] = traj.qddd
     response.feasibility = report.as_dict(robot.joint_names)
-    if request.dynamics.check_torque and not report.torque_ok:
-        t_bad, joint = report.first_violation
-        raise TorqueInfeasible(f"joint {robot.joint_names[joint]} exceeds its effort limit "
-                               f"({robot.effort_limit[joint]:g} N m) at t = {t_bad:.3f} s",
-                               field="dynamics.check_torque")
+    response.verification = verification.as_dict()
+    if not verification.collision_free:
+        raise TimingFailed(f"the timed motion collides at t = {verification.collision_time:.3f} s",
+                           field="timing.method")
+    if verification.violation is not None:
+        kind, joint, at = verification.violation
+        error = TorqueInfeasible if kind == "effort" else TimingFailed
+        if kind != "effort" or request.dynamics.check_torque:
+            raise error(f"joint {joint} exceeds its {kind} limit at t = {at:.4f} s (verified at "
+                        f"{request.verify.rate:g} Hz)", field="verify")
 
     with _timed(timings, "tracking"):
         tracking = simulate_tracking(robot.model, robot.effort_limit, traj, request.tracking)
@@ -118,6 +140,34 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
     response.message = (f"planned {len(result.path)} waypoints, trajectory {traj.duration:.3f} s, "
                         f"peak torque ratio {float(np.max(report.peak_torque_ratio)):.2f}, "
                         f"tracking max error {tracking.max_error:.2e} rad")
+
+
+# time laws whose motion leaves the planner's straight segments (corners cut or rounded)
+LAWS_LEAVING_THE_PATH = ("cubic", "quintic", "trapezoidal")
+
+
+def _time_law(path: np.ndarray, robot, options):
+    return time_parameterize(path, robot.velocity_limit, robot.acceleration_limit, options,
+                             start_velocity=options.start_velocity,
+                             goal_velocity=options.goal_velocity)
+
+
+def _limits(robot, options) -> dict:
+    """The per-joint limits applied (after scaling) and checked, for the response."""
+    block = limits_block(robot.velocity_limit, robot.acceleration_limit, options)
+    block["effort"] = [float(x) for x in robot.effort_limit]
+    block["position"] = {"lower": robot.lower.tolist(), "upper": robot.upper.tolist()}
+    return block
+
+
+def _torque_check(robot, traj, request):
+    report = check_torque(robot.model, robot.effort_limit, traj)
+    if request.dynamics.check_torque and not report.torque_ok:
+        t_bad, joint = report.first_violation
+        raise TorqueInfeasible(f"joint {robot.joint_names[joint]} exceeds its effort limit "
+                               f"({robot.effort_limit[joint]:g} N m) at t = {t_bad:.3f} s",
+                               field="dynamics.check_torque")
+    return report
 
 
 def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray | PoseGoal]:

@@ -16,6 +16,7 @@ from dynamics.options import DynamicsOptions, TrackingOptions
 from planner.ik import PoseGoal, pose_goal_from_json
 from planner.options import PlannerOptions
 from timing.options import TimingOptions
+from verify.options import VerifyOptions
 from worlds.errors import InvalidRequest
 from worlds.options import from_json, json_schema
 
@@ -35,7 +36,7 @@ class WorldSpec:
     group: str | None = None
 
 _BLOCKS = {"planner": PlannerOptions, "timing": TimingOptions, "dynamics": DynamicsOptions,
-           "tracking": TrackingOptions}
+           "verify": VerifyOptions, "tracking": TrackingOptions}
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,7 @@ class PlanRequest:
     planner: PlannerOptions = None
     timing: TimingOptions = None
     dynamics: DynamicsOptions = None
+    verify: VerifyOptions = None
     tracking: TrackingOptions = None
 
     def __post_init__(self):

@@ -9,7 +9,7 @@ import numpy as np
 
 from worlds.errors import Status
 
-STAGES = ("load", "plan", "timing", "dynamics", "tracking")
+STAGES = ("load", "plan", "timing", "dynamics", "verify", "tracking")
 
 
 @dataclass
@@ -29,6 +29,9 @@ class PlanResponse:
     feasibility: dict | None = None
     tracking: dict | None = None
     planner_stats: dict | None = None
+    limits: dict | None = None
+    verification: dict | None = None
+    timing_fallback: str | None = None
     timings_ms: dict[str, float] = dataclasses.field(default_factory=dict)
 
     @property
@@ -47,6 +50,9 @@ class PlanResponse:
             "feasibility": self.feasibility,
             "tracking": self.tracking,
             "planner_stats": self.planner_stats,
+            "limits": self.limits,
+            "verification": self.verification,
+            "timing_fallback": self.timing_fallback,
         }
         out.update({k: v for k, v in optional.items() if v is not None})
         out["timings_ms"] = {k: round(v, 3) for k, v in self.timings_ms.items()}

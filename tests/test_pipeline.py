@@ -23,7 +23,7 @@ def test_success_has_every_part():
     assert out["feasibility"]["torque_ok"] is True
     assert len(out["feasibility"]["peak_torque_ratio"]) == 2
     assert out["tracking"]["max_error"] < 1e-3
-    assert set(out["timings_ms"]) == {"load", "plan", "timing", "dynamics", "tracking", "total"}
+    assert set(out["timings_ms"]) == {"load", "plan", "timing", "dynamics", "verify", "tracking", "total"}
     json.dumps(out)  # plain JSON
 
 

@@ -34,5 +34,11 @@ class TimingOptions:
                                          "the piecewise-linear path (joint-space inf-norm); 0 "
                                          "stops at every corner", minimum=0.0, unit="rad")
 
+    start_velocity: tuple[float, ...] | None = option(
+        None, "joint velocities at the start (cubic, quintic, ruckig; toppra along the first "
+              "segment); null: at rest", unit="rad/s")
+    goal_velocity: tuple[float, ...] | None = option(
+        None, "joint velocities at the goal (as start_velocity); null: at rest", unit="rad/s")
+
     def __post_init__(self):
         validate(self)

@@ -34,6 +34,8 @@ def _base_type(tp) -> tuple[type, bool]:
         tp, optional = non_none[0], len(non_none) < len(args)
     if typing.get_origin(tp) is dict:
         tp = dict
+    if typing.get_origin(tp) is tuple:   # tuple[float, ...]: a vector of numbers
+        tp = tuple
     return tp, optional
 
 
@@ -65,6 +67,14 @@ def validate(obj) -> None:
         elif tp is dict:
             if not isinstance(value, dict):
                 raise InvalidRequest(f"{name} must be an object, got {value!r}", field=name)
+        elif tp is tuple:
+            if not isinstance(value, tuple):
+                raise InvalidRequest(f"{name} must be a list of numbers, got {value!r}", field=name)
+            for k, v in enumerate(value):
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise InvalidRequest(f"{name}[{k}] must be a finite number, got {v!r}",
+                                         field=f"{name}[{k}]")
+            continue      # ranges and choices apply to scalars
         meta = f.metadata
         if meta.get("choices") is not None and value not in meta["choices"]:
             valid = ", ".join(map(str, meta["choices"]))
@@ -97,6 +107,8 @@ def from_json(cls, data: Any, prefix: str):
         tp, _ = _base_type(hints[key])
         if tp is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
+        if tp is tuple and isinstance(value, list):
+            value = tuple(value)
         values[key] = value
     try:
         return cls(**values)
@@ -104,7 +116,8 @@ def from_json(cls, data: Any, prefix: str):
         raise InvalidRequest(f"{prefix}.{e.message}", field=f"{prefix}.{e.field}") from None
 
 
-_JSON_TYPES = {float: "number", int: "integer", bool: "boolean", str: "string", dict: "object"}
+_JSON_TYPES = {float: "number", int: "integer", bool: "boolean", str: "string", dict: "object",
+               tuple: "array"}
 
 
 def json_schema(cls) -> dict:
@@ -115,6 +128,8 @@ def json_schema(cls) -> dict:
         tp, optional = _base_type(hints[f.name])
         meta = f.metadata
         prop: dict[str, Any] = {"type": [_JSON_TYPES[tp], "null"] if optional else _JSON_TYPES[tp]}
+        if tp is tuple:
+            prop["items"] = {"type": "number"}
         doc = meta.get("doc", "")
         if meta.get("unit"):
             doc += f" [{meta['unit']}]"

@@ -1,0 +1,94 @@
+"""The final verification stage and the time laws through the pipeline."""
+
+import numpy as np
+import pytest
+
+from collision import CollisionChecker
+from dense_check import DenseChecker
+from service.pipeline import run
+from timing import TimingOptions, time_parameterize
+from verify import VerifyOptions, verify_trajectory
+from worlds import load_world
+from worlds.errors import Status
+
+METHODS = ("toppra", "cubic", "quintic", "trapezoidal", "ruckig")
+
+
+@pytest.fixture(scope="module")
+def arm7():
+    return load_world("arm7_table")
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_every_method_returns_a_verified_trajectory(method):
+    out = run({"world": "arm7_table", "start": "start", "goal": "goal",
+               "timing": {"method": method}}).as_json()
+    assert out["status"] == "SUCCESS", out["message"]
+    v, limits = out["verification"], out["limits"]
+    assert v["ok"] and v["collision_free"] and v["rate_hz"] == 1000.0
+    assert max(v["limit_usage"]["velocity"]) <= 1 + 1e-6
+    assert max(v["limit_usage"]["acceleration"]) <= 1 + 1e-6
+    assert v["min_clearance"] > 0
+    # the client can verify the samples itself against the limits block
+    traj = out["trajectory"]
+    assert np.all(np.abs(traj["qd"]) <= np.asarray(limits["velocity"]) * (1 + 1e-6))
+    assert np.all(np.abs(traj["tau"]) <= np.asarray(limits["effort"]) * (1 + 1e-6))
+    assert (limits["jerk"] is not None) == (method == "ruckig")
+    # whatever the law, the motion is free: independent dense FCL check of the samples
+    q = np.asarray(traj["q"])
+    assert not DenseChecker(load_world("arm7_table")).path_collides(q, 0.005)
+
+
+def test_a_trajectory_beyond_its_limits_fails_verification(arm7):
+    checker = CollisionChecker(arm7)
+    path = np.array([arm7.configurations["ready"], arm7.configurations["goal"]])
+    robot = arm7.robot
+    traj = time_parameterize(path, robot.velocity_limit, robot.acceleration_limit, TimingOptions())
+    limits = {"velocity": (robot.velocity_limit * 0.5).tolist(),
+              "acceleration": robot.acceleration_limit.tolist(), "jerk": None, "effort": None}
+    report = verify_trajectory(traj, checker, limits, VerifyOptions())
+    assert not report.ok
+    kind, joint, at = report.violation
+    assert kind == "velocity" and 0 < at < traj.duration
+    used = np.abs(traj.qd).max(axis=0) / (robot.velocity_limit * 0.5)
+    assert joint == robot.joint_names[int(np.argmax(used > 1 + 1e-6))] or used[robot.joint_names.index(joint)] > 1
+
+
+def test_a_corner_cutting_law_that_collides_falls_back_to_the_exact_path():
+    """planar2r_wall: the path bends around the wall; a cubic through its waypoints swings
+    wide. Whatever the verification finds, SUCCESS means a collision-free verified motion."""
+    out = run({"world": "planar2r_wall", "start": "start", "goal": "goal",
+               "planner": {"seed": 3, "simplify": False}, "timing": {"method": "cubic"}}).as_json()
+    assert out["status"] == "SUCCESS", out["message"]
+    assert out["verification"]["collision_free"]
+    q = np.asarray(out["trajectory"]["q"])
+    assert not DenseChecker(load_world("planar2r_wall")).path_collides(q, 0.002)
+
+
+def test_toppra_is_time_optimal_against_the_trapezoidal_law_on_the_same_path():
+    """Both follow the path exactly (trapezoidal with max_deviation 0 stops at corners). On a
+    straight segment the trapezoidal profile in the path parameter is itself time-optimal,
+    so TOPP-RA can only match it, up to its grid; with blends the trapezoidal law is faster
+    because it leaves the path."""
+    world = load_world("arm7_table")
+    robot = world.robot
+    path = np.array([world.configurations[k] for k in ("start", "ready", "goal")])
+    durations = {m: time_parameterize(path, robot.velocity_limit, robot.acceleration_limit,
+                                      TimingOptions(method=m, max_deviation=0.0)).duration
+                 for m in ("toppra", "trapezoidal")}
+    assert durations["toppra"] <= durations["trapezoidal"] * (1 + 1e-3)
+
+
+def test_boundary_velocities_and_target_duration_reach_the_trajectory():
+    out = run({"world": "planar2r_wall", "start": "start", "goal": "goal",
+               "timing": {"method": "quintic", "start_velocity": [0.2, -0.1], "duration": 6.0}}).as_json()
+    assert out["status"] == "SUCCESS", out["message"]
+    traj = out["trajectory"]
+    assert traj["t"][-1] == pytest.approx(6.0)
+    np.testing.assert_allclose(traj["qd"][0], [0.2, -0.1], atol=1e-9)
+    short = run({"world": "planar2r_wall", "start": "start", "goal": "goal",
+                 "timing": {"duration": 0.01}})
+    assert short.status is Status.TIMING_FAILED and short.field == "timing.duration"
+    bad = run({"world": "planar2r_wall", "start": "start", "goal": "goal",
+               "timing": {"start_velocity": [0.1]}})
+    assert bad.status is Status.INVALID_REQUEST and bad.field == "timing.start_velocity"

@@ -1,0 +1,105 @@
+"""Re-check a finished trajectory at controller rate: limits and collision.
+
+The time laws and the planner each guarantee their part; this stage checks the product a
+controller will actually execute, independently of how it was made: every sample at
+`rate` against position, velocity, acceleration, jerk and effort limits, and the straight
+motion between consecutive samples with the certified edge check (so nothing between
+samples is assumed). A trajectory that fails is never returned as SUCCESS.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from collision import CollisionChecker
+from dynamics import inverse_dynamics
+from timing import Trajectory
+from verify.options import VerifyOptions
+
+
+@dataclass(frozen=True)
+class VerificationReport:
+    """Fraction of each limit the resampled trajectory uses, per joint (1.0 = at the limit):
+    position (distance from the middle of the range over the half range), velocity,
+    acceleration, jerk (None where the law has no jerk) and effort (None without a model);
+    the first violation found (kind, joint, time s) or None; whether the motion between
+    samples is free and, if not, when it first collides; the smallest exact clearance (m)
+    over `clearance_samples` states spread along the motion."""
+
+    rate: float
+    samples: int
+    usage: dict[str, list[float] | None]
+    violation: tuple[str, str, float] | None
+    collision_free: bool
+    collision_time: float | None
+    min_clearance: float
+    min_clearance_pair: tuple[str, str]
+
+    @property
+    def ok(self) -> bool:
+        return self.violation is None and self.collision_free
+
+    def as_dict(self) -> dict:
+        return {"ok": self.ok, "rate_hz": self.rate, "samples": self.samples,
+                "limit_usage": self.usage,
+                "violation": None if self.violation is None else
+                dict(zip(("limit", "joint", "time"), self.violation)),
+                "collision_free": self.collision_free, "collision_time": self.collision_time,
+                "min_clearance": self.min_clearance,
+                "min_clearance_pair": list(self.min_clearance_pair)}
+
+
+def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
+                      options: VerifyOptions, *, model=None, friction=None) -> VerificationReport:
+    """Resample `traj` at options.rate and check it against `limits` ({"velocity",
+    "acceleration", "jerk" (or None), "effort" (or None)} per-joint lists, as applied) and
+    the robot's position limits, and its motion for collision with `checker`.
+
+    model: pinocchio model for the effort check (with payload); friction: (Fv, Fs) arrays
+    added to the inverse dynamics, or None.
+    """
+    robot = checker.robot
+    names = robot.joint_names
+    t = np.arange(0.0, traj.duration, 1.0 / options.rate)
+    t = np.append(t, traj.duration) if traj.duration - t[-1] > 1e-12 else t
+    if traj.law is not None:
+        q, qd, qdd, qddd = (traj(t, k) for k in range(4))
+    else:   # samples only: the samples themselves
+        t, q, qd, qdd, qddd = traj.t, traj.q, traj.qd, traj.qdd, traj.qddd
+    tol = 1.0 + options.tolerance
+    half = (robot.upper - robot.lower) / 2
+    usage = {"position": np.abs(q - (robot.upper + robot.lower) / 2) / half}
+    for kind, values in (("velocity", qd), ("acceleration", qdd), ("jerk", qddd)):
+        usage[kind] = None if values is None or limits.get(kind) is None else \
+            np.abs(values) / np.asarray(limits[kind])
+    usage["effort"] = None
+    if model is not None and limits.get("effort") is not None:
+        tau = inverse_dynamics(model, q, qd, qdd)
+        if friction is not None:
+            tau = tau + friction[0] * qd + friction[1] * np.sign(qd)
+        usage["effort"] = np.abs(tau) / np.asarray(limits["effort"])
+    violation = None
+    for kind, used in usage.items():
+        if used is None:
+            continue
+        over = np.argwhere(used > tol)
+        if len(over):
+            i, j = over[0]
+            if violation is None or t[i] < violation[2]:
+                violation = (kind, names[j], float(t[i]))
+
+    collision_time = None
+    inside = np.clip(q, robot.lower, robot.upper)   # excess beyond tolerance is a position violation
+    for k in range(len(q) - 1):
+        if not checker.check_edge(inside[k], inside[k + 1]):
+            collision_time = float(t[k])
+            break
+    picks = np.unique(np.linspace(0, len(q) - 1, min(options.clearance_samples, len(q))).astype(int))
+    closest = min((checker.clearance(inside[k]) for k in picks), key=lambda c: c.distance)
+    return VerificationReport(
+        rate=options.rate, samples=len(t),
+        usage={k: None if v is None else [float(x) for x in v.max(axis=0)] for k, v in usage.items()},
+        violation=violation, collision_free=collision_time is None, collision_time=collision_time,
+        min_clearance=float(closest.distance), min_clearance_pair=(closest.first, closest.second))
