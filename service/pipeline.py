@@ -147,9 +147,7 @@ LAWS_LEAVING_THE_PATH = ("cubic", "quintic", "trapezoidal")
 
 
 def _time_law(path: np.ndarray, robot, options):
-    return time_parameterize(path, robot.velocity_limit, robot.acceleration_limit, options,
-                             start_velocity=options.start_velocity,
-                             goal_velocity=options.goal_velocity)
+    return time_parameterize(path, robot.velocity_limit, robot.acceleration_limit, options)
 
 
 def _limits(robot, options) -> dict:

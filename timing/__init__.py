@@ -31,16 +31,20 @@ def time_parameterize(path, velocity_limit, acceleration_limit, options: TimingO
     the robot (scaled here by options.velocity_scale / acceleration_scale); jerk_limit: (dof,)
     rad/s^3 (ruckig; None: DEFAULT_JERK_PER_ACCELERATION x acceleration_limit), scaled by
     options.jerk_scale. torque: (model, effort_limit[, friction]) or TorqueLimit, toppra only.
-    start_velocity, goal_velocity: (dof,) rad/s, None for rest (cubic, quintic, ruckig; toppra
-    along the first / last segment only). `limits_block` reports the limits applied.
+    start_velocity, goal_velocity: (dof,) rad/s, None for options.start_velocity /
+    goal_velocity (None there: rest) (cubic, quintic, ruckig; toppra along the first / last
+    segment only). `limits_block` reports the limits applied.
     """
     path = distinct_waypoints(as_path(path))
     lim = applied_limits(velocity_limit, acceleration_limit, options, jerk_limit)
     if path.shape[1] != len(lim.velocity):
         raise InvalidRequest(f"path has {path.shape[1]} joints, the limits {len(lim.velocity)}",
                              field="path")
-    v0 = boundary_velocity("start_velocity", start_velocity, lim.velocity)
-    vf = boundary_velocity("goal_velocity", goal_velocity, lim.velocity)
+    # keyword arguments override the request's timing.start_velocity / goal_velocity
+    v0 = boundary_velocity("start_velocity", options.start_velocity if start_velocity is None
+                           else start_velocity, lim.velocity)
+    vf = boundary_velocity("goal_velocity", options.goal_velocity if goal_velocity is None
+                           else goal_velocity, lim.velocity)
     method = options.method
     if (np.any(v0) or np.any(vf)) and method not in _MOVING_ENDS:
         raise InvalidRequest(f"method {method!r} starts and ends at rest; non-zero start/goal "

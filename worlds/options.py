@@ -68,8 +68,10 @@ def validate(obj) -> None:
             if not isinstance(value, dict):
                 raise InvalidRequest(f"{name} must be an object, got {value!r}", field=name)
         elif tp is tuple:
-            if not isinstance(value, tuple):
+            if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
                 raise InvalidRequest(f"{name} must be a list of numbers, got {value!r}", field=name)
+            value = tuple(v.item() if hasattr(v, "item") else v for v in value)
+            object.__setattr__(obj, name, value)     # frozen options: normalise once, here
             for k, v in enumerate(value):
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                     raise InvalidRequest(f"{name}[{k}] must be a finite number, got {v!r}",
