@@ -1,8 +1,9 @@
 """Inverse dynamics along a trajectory and the torque feasibility check.
 
-tau = M(q) qdd + c(q, qd) + g(q)   (notes 000, "Dynamic equations of a planar 2R
-open chain"; in general the rigid-body equation of motion), evaluated by
-pinocchio's recursive Newton-Euler algorithm at every sample.
+tau = M(q) qdd + C(q, qd) qd + g(q) + Fv qd + Fs sgn(qd)   (notes 000, "Inverse Dynamic
+Equations in Closed Form" with the friction torques; no tip wrench), the rigid-body part
+evaluated by pinocchio's recursive Newton-Euler algorithm at every sample. A payload enters
+through the model (`dynamics.models.with_point_mass`).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from dynamics.friction import Friction, friction_arrays
 from timing.trajectory import Trajectory
 from worlds.errors import InvalidRequest
 
@@ -67,22 +69,28 @@ def _trajectory(traj: Trajectory, dof: int) -> tuple[np.ndarray, np.ndarray, np.
     return t, q, qd, qdd
 
 
-def inverse_dynamics(model: pin.Model, q, qd, qdd) -> np.ndarray:
-    """Joint torques tau = M(q) qdd + c(q, qd) + g(q) at every sample, by RNEA.
+def inverse_dynamics(model: pin.Model, q, qd, qdd, *,
+                     friction: Friction | None = None) -> np.ndarray:
+    """Joint torques tau = M(q) qdd + c(q, qd) + g(q) + Fv qd + Fs sgn(qd) at every sample.
 
     q: (N, dof) rad, qd: (N, dof) rad/s, qdd: (N, dof) rad/s^2 (dof = model.nv,
-    revolute/prismatic joints only). Returns tau: (N, dof) N m (N for prismatic).
-    Gravity is `model.gravity`. Uses its own `model.createData()`; `model` is not touched.
+    revolute/prismatic joints only). friction: per-joint viscous Fv (N m s/rad) and Coulomb
+    Fs (N m) coefficients, None for none (notes 000, friction torques). Returns tau:
+    (N, dof) N m (N for prismatic). The rigid-body part is RNEA; gravity is
+    `model.gravity`. Uses its own `model.createData()`; `model` is not touched.
     """
     dof = _check_model(model)
     q = _samples("q", q, dof)
     n = q.shape[0]
     qd = _samples("qd", qd, dof, n)
     qdd = _samples("qdd", qdd, dof, n)
+    viscous, coulomb = friction_arrays(friction, dof)
     data = model.createData()
     tau = np.empty((n, dof))
     for i in range(n):
         tau[i] = pin.rnea(model, data, q[i], qd[i], qdd[i])
+    if friction is not None:
+        tau += viscous * qd + coulomb * np.sign(qd)
     return tau
 
 
@@ -95,6 +103,8 @@ class FeasibilityReport:
     torque_ok: every |tau[k, j]| <= effort_limit[j] (peak_torque_ratio <= 1).
     first_violation: (time s, joint index) of the earliest sample where some joint
     exceeds its limit (the lowest joint index if several do at that sample), or None.
+    margin: (dof,) 1 - peak_torque_ratio, the fraction of each joint's effort limit left
+    unused at its peak (1 for an unlimited joint; negative by how much it is exceeded).
     """
 
     tau: np.ndarray
@@ -102,11 +112,15 @@ class FeasibilityReport:
     torque_ok: bool
     first_violation: tuple[float, int] | None
 
+    @property
+    def margin(self) -> np.ndarray:
+        return 1.0 - self.peak_torque_ratio
+
     def as_dict(self, joint_names: tuple[str, ...] | None = None) -> dict:
-        """JSON-ready summary: torque_ok, peak_torque_ratio (list), first_violation.
+        """JSON-ready summary: torque_ok, peak_torque_ratio (list), first_violation, margin.
 
         first_violation is {"time": s, "joint": name} (the joint's index when
-        `joint_names` is not given) or None.
+        `joint_names` is not given) or None; margin is the (dof,) list of `margin`.
         """
         fv = None
         if self.first_violation is not None:
@@ -114,22 +128,12 @@ class FeasibilityReport:
             fv = {"time": float(t), "joint": joint_names[j] if joint_names is not None else int(j)}
         return {"torque_ok": bool(self.torque_ok),
                 "peak_torque_ratio": [float(r) for r in self.peak_torque_ratio],
-                "first_violation": fv}
+                "first_violation": fv,
+                "margin": [float(m) for m in self.margin]}
 
 
-def check_torque(model: pin.Model, effort_limit, traj: Trajectory) -> FeasibilityReport:
-    """Inverse dynamics of `traj` checked against `effort_limit`.
-
-    effort_limit: (dof,) N m, each > 0 (inf = unlimited), e.g. `Robot.effort_limit`.
-    traj: samples (N, dof) in rad, rad/s, rad/s^2. The check is at the samples only;
-    a violation between samples of a coarse trajectory is not seen.
-    Raises InvalidRequest on shape mismatch or non-finite input; a violation is
-    reported (torque_ok False), not raised: the caller decides.
-    """
-    dof = _check_model(model)
-    lim = _effort_limit(effort_limit, dof)
-    t, q, qd, qdd = _trajectory(traj, dof)
-    tau = inverse_dynamics(model, q, qd, qdd)
+def torque_report(t: np.ndarray, tau: np.ndarray, lim: np.ndarray) -> FeasibilityReport:
+    """FeasibilityReport of torques tau (N, dof) N m at times t (N,) s against lim (dof,)."""
     abs_tau = np.abs(tau)
     ratio = abs_tau.max(axis=0) / lim
     over = abs_tau > lim
@@ -140,3 +144,20 @@ def check_torque(model: pin.Model, effort_limit, traj: Trajectory) -> Feasibilit
         first = (float(t[k]), j)
     return FeasibilityReport(tau=tau, peak_torque_ratio=ratio, torque_ok=first is None,
                              first_violation=first)
+
+
+def check_torque(model: pin.Model, effort_limit, traj: Trajectory, *,
+                 friction: Friction | None = None) -> FeasibilityReport:
+    """Inverse dynamics of `traj` (friction included) checked against `effort_limit`.
+
+    effort_limit: (dof,) N m, each > 0 (inf = unlimited), e.g. `Robot.effort_limit`.
+    traj: samples (N, dof) in rad, rad/s, rad/s^2. The check is at the samples only;
+    a violation between samples of a coarse trajectory is not seen (`dynamics.resampled`
+    gives a finer grid of a trajectory with a law). friction: see `inverse_dynamics`.
+    Raises InvalidRequest on shape mismatch or non-finite input; a violation is
+    reported (torque_ok False), not raised: the caller decides.
+    """
+    dof = _check_model(model)
+    lim = _effort_limit(effort_limit, dof)
+    t, q, qd, qdd = _trajectory(traj, dof)
+    return torque_report(t, inverse_dynamics(model, q, qd, qdd, friction=friction), lim)

@@ -1,12 +1,17 @@
-"""Options of the dynamics stage: torque feasibility check and tracking simulation."""
+"""Options of the dynamics stage: torque feasibility check, retiming and tracking simulation."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
+from dynamics.friction import check_friction_spec
 from worlds.options import option, validate
 
-CONTROLLERS = ("computed_torque", "none")
+CONTROLLERS = ("computed_torque", "pd_plus", "none")
+"""computed_torque: inverse dynamics control (notes 002, 4.2.2, eqs. 4.27, 4.29);
+pd_plus: PD with gravity compensation (notes 002, 4.2.1 and the controller table of ch. 4);
+none: zero torque, the arm falls under gravity."""
 
 
 @dataclass(frozen=True)
@@ -14,32 +19,60 @@ class DynamicsOptions:
     """Options of the inverse-dynamics feasibility stage."""
 
     check_torque: bool = option(
-        True, "Compute joint torques along the timed trajectory by inverse dynamics (RNEA) "
-              "and report whether they stay within the URDF effort limits")
+        True, "Compute joint torques along the timed trajectory by inverse dynamics (RNEA, "
+              "friction included) and report whether they stay within the URDF effort limits")
+    retime: bool = option(
+        True, "When the torques exceed the effort limits, retime: TOPP-RA with the torque "
+              "constraint along the path, else the smallest uniform slow-down that fits; fail "
+              "with TORQUE_INFEASIBLE only when neither helps")
+    max_slowdown: float = option(
+        10.0, "Largest uniform slow-down factor k (t -> k t) retiming may apply", minimum=1.0,
+        exclusive_minimum=True)
+    friction: dict[str, dict[str, float]] | None = option(
+        None, "Joint friction torque Fv qd + Fs sgn(qd) in the dynamics and the simulated "
+              "plant: {\"viscous\": {joint: N m s/rad}, \"coulomb\": {joint: N m}}; joints "
+              "left out have none")
 
     def __post_init__(self):
         validate(self)
+        if self.friction is not None:
+            check_friction_spec(self.friction)
+            frozen = {kind: MappingProxyType(dict(values)) for kind, values in
+                      self.friction.items()}
+            object.__setattr__(self, "friction", MappingProxyType(frozen))
 
 
 @dataclass(frozen=True)
 class TrackingOptions:
-    """Options of the closed-loop tracking simulation (notes 002, ch. 4.2.2).
+    """Options of the closed-loop tracking simulation (notes 002, ch. 4.2).
 
     With `controller="computed_torque"` the closed-loop error obeys
     e'' + kd e' + kp e = 0 (notes 4.29); kd = 2 sqrt(kp) is critically damped,
     which the defaults kp = 400 1/s^2, kd = 40 1/s satisfy (natural frequency 20 rad/s).
+    `controller="pd_plus"` applies u = g(q) + Kp e + Kd e' with the constant diagonal gain
+    matrices Kp = kp D, Kd = kd D, D = diag(M(q_d(0))) (kg m^2, the controller model's
+    inertia of each joint at the start), so the same kp, kd set each joint's bandwidth.
     """
 
     controller: str = option(
         "computed_torque", "Joint torque controller: computed_torque (inverse dynamics control, "
-                           "notes 4.2.2) or none (zero torque; the arm falls under gravity)",
+                           "notes 4.2.2), pd_plus (PD with gravity compensation, notes 4.2.1) "
+                           "or none (zero torque; the arm falls under gravity)",
         choices=CONTROLLERS)
     dt: float = option(0.001, "Control and integration step (zero-order hold, fixed-step RK4)",
                        minimum=0.0, exclusive_minimum=True, unit="s")
-    kp: float = option(400.0, "Proportional gain of the outer PD loop, applied to every joint",
+    kp: float = option(400.0, "Proportional gain of the PD loop, applied to every joint "
+                              "(pd_plus: times the joint's inertia at the start)",
                        minimum=0.0, unit="1/s^2")
-    kd: float = option(40.0, "Derivative gain of the outer PD loop, applied to every joint",
+    kd: float = option(40.0, "Derivative gain of the PD loop, applied to every joint "
+                             "(pd_plus: times the joint's inertia at the start)",
                        minimum=0.0, unit="1/s")
+    mass_scale: float = option(1.0, "Model mismatch: the controller's model has every link "
+                                    "mass and inertia times this factor; the plant keeps the "
+                                    "true model", minimum=0.0, exclusive_minimum=True)
+    settle_time: float = option(0.0, "Keep simulating this long after the trajectory ends, "
+                                     "the reference held at its final configuration at rest",
+                                minimum=0.0, unit="s")
 
     def __post_init__(self):
         validate(self)

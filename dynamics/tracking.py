@@ -1,10 +1,11 @@
 """Closed-loop simulation of a controller tracking a timed trajectory.
 
-The plant is the rigid-body model M(q) qdd + C(q, qd) qd + g(q) = u (notes 002,
-eq. 4.26 without friction), integrated forward with pinocchio's ABA by fixed-step
-RK4. The controller is inverse dynamics (computed torque) control (notes 002,
-ch. 4.2.2, eqs. 4.27 and 4.29), held constant over each step and clipped at the
-effort limits.
+The plant is the rigid-body model with joint friction,
+M(q) qdd + C(q, qd) qd + g(q) + Fv qd + Fs sgn(qd) = u (notes 002, eq. 4.26 with B = Fv,
+plus the Coulomb term of notes 000), integrated forward with pinocchio's ABA by fixed-step
+RK4. The controller (notes 002, ch. 4.2) runs at the same step, its torque held constant
+over each step (zero-order hold) and clipped at the effort limits. The controller may use
+a mismatched model (`TrackingOptions.mass_scale`); the plant always has the true one.
 """
 
 from __future__ import annotations
@@ -14,7 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from dynamics.friction import Friction, friction_arrays
 from dynamics.inverse import _check_model, _effort_limit, _trajectory
+from dynamics.models import with_mass_scale
 from dynamics.options import TrackingOptions
 from timing.trajectory import Trajectory
 from worlds.errors import InvalidRequest
@@ -24,16 +27,20 @@ from worlds.errors import InvalidRequest
 class TrackingReport:
     """How closely the simulated arm followed the reference.
 
-    The error is e = q_d - q (rad), evaluated at the K + 1 control instants t.
+    The error is e = q_d - q (rad), evaluated at the K + 1 control instants t, which span
+    the trajectory and then `settle_time` s more with the reference held at its end.
     rms_error: sqrt(mean of e^2 over all instants and joints), rad.
     max_error: max over instants of the max-abs joint error, i.e. max |e|, rad.
-    final_error: max-abs joint error at the final instant (t = duration), rad.
+    final_error: max-abs joint error at the final instant (t = duration + settle_time), rad.
     saturated_fraction: fraction of the K control steps in which at least one
     joint's commanded torque exceeded its effort limit and was clipped (0 to 1).
-    t: (K+1,) s, control instants 0, dt, 2 dt, ..., duration (last step may be shorter).
+    t: (K+1,) s, control instants 0, dt, 2 dt, ..., duration (last step may be shorter),
+    then on to duration + settle_time in steps of dt.
     q: (K+1, dof) rad, simulated positions at t.
     error: (K+1, dof) rad, q_d(t) - q.
     tau: (K, dof) N m, torque applied over step k (after clipping).
+    max_joint_error: (dof,) rad, max over instants of |e| per joint.
+    controller, mass_scale, settle_time (s): the options simulated.
     """
 
     rms_error: float
@@ -44,64 +51,127 @@ class TrackingReport:
     q: np.ndarray
     error: np.ndarray
     tau: np.ndarray
+    max_joint_error: np.ndarray | None = None
+    controller: str = "computed_torque"
+    mass_scale: float = 1.0
+    settle_time: float = 0.0
 
     def as_dict(self) -> dict:
-        """JSON-ready scalars: rms_error, max_error, final_error (rad), saturated_fraction."""
+        """JSON-ready: rms_error, max_error, final_error (rad), saturated_fraction,
+        max_joint_error (list, rad), controller, mass_scale, settle_time (s)."""
         return {"rms_error": float(self.rms_error), "max_error": float(self.max_error),
                 "final_error": float(self.final_error),
-                "saturated_fraction": float(self.saturated_fraction)}
+                "saturated_fraction": float(self.saturated_fraction),
+                "max_joint_error": (None if self.max_joint_error is None else
+                                    [float(e) for e in self.max_joint_error]),
+                "controller": self.controller, "mass_scale": float(self.mass_scale),
+                "settle_time": float(self.settle_time)}
 
 
-def _control_times(duration: float, dt: float) -> np.ndarray:
-    """(K+1,) s: 0, dt, ..., with the last instant exactly `duration` (last step <= dt)."""
-    steps = int(np.ceil(duration / dt - 1e-9)) if duration > 0.0 else 0
-    times = np.arange(steps + 1, dtype=np.float64) * dt
-    times[-1] = duration
+def _control_times(duration: float, dt: float, settle_time: float = 0.0) -> np.ndarray:
+    """(K+1,) s: 0, dt, ..., with an instant exactly at `duration` (last step before it <= dt),
+    then duration + dt, ... up to exactly duration + settle_time."""
+    times = _grid(duration, dt)
+    if settle_time > 0.0:
+        times = np.concatenate([times, duration + _grid(settle_time, dt)[1:]])
     return times
 
 
-def _reference(t, q, qd, qdd, times):
-    """Reference (q_d, qd_d, qdd_d), each (len(times), dof), at `times` (s).
+def _grid(total: float, dt: float) -> np.ndarray:
+    steps = int(np.ceil(total / dt - 1e-9)) if total > 0.0 else 0
+    times = np.arange(steps + 1, dtype=np.float64) * dt
+    times[-1] = total
+    return times
 
-    q_d is the cubic Hermite interpolant of the samples q (rad) with slopes qd
-    (rad/s) on each sample interval, qd_d its time derivative (so q_d and qd_d are
-    consistent), and qdd_d the linear interpolation of the samples qdd (rad/s^2).
+
+def _reference(traj: Trajectory, t, q, qd, qdd, times):
+    """Reference (q_d, qd_d) at `times` (K+1,) s, each (K+1, dof), and a_d (K, dof).
+
+    With a law (`traj(t, order)`) q_d and qd_d are its exact values; otherwise q_d is the
+    quintic Hermite interpolant of the samples q, qd, qdd on each sample interval and qd_d
+    its derivative. After traj.duration the reference rests at q_d(duration).
+    a_d[k] = (qd_d(t[k+1]) - qd_d(t[k])) / (t[k+1] - t[k]) is the mean desired acceleration
+    over control step k: the zero-order-hold feedforward that gives the desired change of
+    speed over the step even when qdd_d jumps inside it (TOPP-RA's and the blends'
+    accelerations are piecewise constant and jump between control instants). Interpolating
+    the 10 ms qdd samples linearly instead smears those jumps into feedforward errors of up
+    to 36 rad/s^2 on the arm7_table demo (max tracking error 2.3e-3 rad, 1.8e-4 now).
     """
+    duration = float(t[-1])
+    inside = times <= duration
+    span = times[inside]
+    if traj.law is not None:
+        q_in, qd_in = traj(span, 0), traj(span, 1)
+    else:
+        q_in, qd_in = _hermite5(t, q, qd, qdd, span)
+    dof = q.shape[1]
+    q_d = np.empty((times.size, dof))
+    qd_d = np.zeros((times.size, dof))
+    q_d[inside], qd_d[inside] = q_in, qd_in
+    q_d[~inside] = q_in[-1]
+    a_d = np.diff(qd_d, axis=0) / np.diff(times)[:, None]
+    return q_d, qd_d, a_d
+
+
+def _hermite5(t, q, qd, qdd, times):
+    """Quintic Hermite interpolant of samples (q, qd, qdd) at times t, and its derivative,
+    at `times` (each (len(times), dof)); exact for motions quintic on each interval."""
     n = t.size
     if n == 1:
         rep = np.ones((times.size, 1))
-        return rep * q[0], rep * qd[0], rep * qdd[0]
+        return rep * q[0], rep * qd[0]
     i = np.clip(np.searchsorted(t, times, side="right") - 1, 0, n - 2)
     h = (t[i + 1] - t[i])[:, None]
     s = np.clip((times[:, None] - t[i][:, None]) / h, 0.0, 1.0)
-    s2, s3 = s * s, s * s * s
-    q0, q1, v0, v1 = q[i], q[i + 1], qd[i] * h, qd[i + 1] * h
-    q_d = ((2 * s3 - 3 * s2 + 1) * q0 + (s3 - 2 * s2 + s) * v0
-           + (-2 * s3 + 3 * s2) * q1 + (s3 - s2) * v1)
-    qd_d = ((6 * s2 - 6 * s) * q0 + (3 * s2 - 4 * s + 1) * v0
-            + (-6 * s2 + 6 * s) * q1 + (3 * s2 - 2 * s) * v1) / h
-    qdd_d = (1.0 - s) * qdd[i] + s * qdd[i + 1]
-    return q_d, qd_d, qdd_d
+    p0, p1 = q[i], q[i + 1]
+    v0, v1 = qd[i] * h, qd[i + 1] * h
+    a0, a1 = qdd[i] * h * h, qdd[i + 1] * h * h
+    s2, s3, s4, s5 = s * s, s ** 3, s ** 4, s ** 5
+    h00 = 1 - 10 * s3 + 15 * s4 - 6 * s5
+    h10 = s - 6 * s3 + 8 * s4 - 3 * s5
+    h20 = 0.5 * (s2 - 3 * s3 + 3 * s4 - s5)
+    h01 = 10 * s3 - 15 * s4 + 6 * s5
+    h11 = -4 * s3 + 7 * s4 - 3 * s5
+    h21 = 0.5 * (s3 - 2 * s4 + s5)
+    d00 = -30 * s2 + 60 * s3 - 30 * s4
+    d10 = 1 - 18 * s2 + 32 * s3 - 15 * s4
+    d20 = 0.5 * (2 * s - 9 * s2 + 12 * s3 - 5 * s4)
+    d01 = -d00
+    d11 = -12 * s2 + 28 * s3 - 15 * s4
+    d21 = 0.5 * (3 * s2 - 8 * s3 + 5 * s4)
+    pos = h00 * p0 + h10 * v0 + h20 * a0 + h01 * p1 + h11 * v1 + h21 * a1
+    vel = (d00 * p0 + d10 * v0 + d20 * a0 + d01 * p1 + d11 * v1 + d21 * a1) / h
+    return pos, vel
 
 
 def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
-                      options: TrackingOptions | None = None) -> TrackingReport:
+                      options: TrackingOptions | None = None, *,
+                      friction: Friction | None = None) -> TrackingReport:
     """Simulate `options.controller` tracking `traj` and measure the tracking error.
 
-    effort_limit: (dof,) N m, each > 0 (inf = unlimited); commanded torques are clipped to it.
-    traj: reference samples (N, dof) in rad, rad/s, rad/s^2, possibly coarser than dt;
-    it is interpolated at the control instants as documented in `_reference`
-    (cubic Hermite on q with qd, its derivative for qd, linear for qdd).
+    model: the plant (the true robot, payload included); effort_limit: (dof,) N m, each > 0
+    (inf = unlimited); commanded torques are clipped to it. traj: reference, evaluated at
+    the control instants through its law when it has one, else interpolated from its
+    samples (see `_reference`). friction: joint friction of the plant, None for none; the
+    controllers that model the dynamics (computed_torque) compensate it, pd_plus does not.
 
-    The state starts at (traj.q[0], traj.qd[0]) and is advanced over traj.duration in
-    steps of options.dt s (the last one shortened to land on duration) by classical RK4 on
-    (q, qd)' = (qd, ABA(q, qd, u)), with u held constant over the step (zero-order hold).
-    Controllers, with e = q_d - q at the start of the step:
-      computed_torque: u = M(q) (qdd_d + kp e + kd e') + C(q, qd) qd + g(q)
-        (notes 002, 4.27 with a_q of 4.29); evaluated in one RNEA call,
-        rnea(q, qd, a_q) = M(q) a_q + nle(q, qd), identical to crba/nonLinearEffects.
+    The state starts at (traj.q[0], traj.qd[0]) and is advanced over traj.duration +
+    options.settle_time in steps of options.dt s (the step before duration shortened to land
+    on it) by classical RK4 on (q, qd)' = (qd, ABA(q, qd, u - Fv qd - Fs sgn(qd))), u held
+    constant over the step (zero-order hold). With e = q_d - q at the start of step k,
+    a_d the mean desired acceleration over the step, and hats for the controller's model
+    (masses and inertias times options.mass_scale):
+      computed_torque: u = M^(q) (a_d + kp e + kd e') + c^(q, qd) + g^(q) + Fv v_d + Fs sgn(v_d)
+        (notes 002, 4.27 with a_q of 4.29), the rigid-body part in one RNEA call; friction
+        is compensated at v_d, the mean desired speed over the step, rather than at the
+        measured qd as in 4.27: held over a step, a compensation at the step's starting speed
+        lags the plant's friction (for a light wrist joint Fv dt / M is ~0.1 at dt = 1 ms)
+        and flips sign late at every stop.
+      pd_plus: u = g^(q) + Kp e + Kd e', Kp = kp D, Kd = kd D, D = diag(M^(q_d(0)))
+        (notes 002, 4.2.1 and its PD+ row of the controller table: gravity compensation
+        only, no feedforward of M qdd_d or C qd_d, no friction compensation).
       none: u = 0 (the arm falls under gravity).
-    One pinocchio Data is created per call and reused for every step.
+    Two pinocchio Data (plant, controller) are created per call and reused for every step.
     """
     options = TrackingOptions() if options is None else options
     if not isinstance(options, TrackingOptions):
@@ -110,11 +180,14 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     dof = _check_model(model)
     lim = _effort_limit(effort_limit, dof)
     t_ref, q_s, qd_s, qdd_s = _trajectory(traj, dof)
+    viscous, coulomb = friction_arrays(friction, dof)
+    has_friction = friction is not None and bool(np.any(viscous) or np.any(coulomb))
 
-    times = _control_times(float(t_ref[-1]), options.dt)
-    q_d, qd_d, qdd_d = _reference(t_ref, q_s, qd_s, qdd_s, times)
+    times = _control_times(float(t_ref[-1]), options.dt, options.settle_time)
+    q_d, qd_d, a_d = _reference(traj, t_ref, q_s, qd_s, qdd_s, times)
     steps = times.size - 1
     hs = np.diff(times).tolist()
+    v_d = np.diff(q_d, axis=0) / np.diff(times)[:, None]    # mean desired speed over a step
 
     q = np.empty((steps + 1, dof))
     v = np.empty((steps + 1, dof))
@@ -122,30 +195,45 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     commanded = np.zeros((steps, dof))
     tau = np.zeros((steps, dof))
 
-    data = model.createData()
-    aba, rnea = pin.aba, pin.rnea
-    computed_torque = options.controller == "computed_torque"
+    ctrl = model if options.mass_scale == 1.0 else with_mass_scale(model, options.mass_scale)
+    data, ctrl_data = model.createData(), ctrl.createData()
+    aba, rnea, gravity = pin.aba, pin.rnea, pin.computeGeneralizedGravity
+    controller = options.controller
     kp, kd = options.kp, options.kd
+    if controller == "pd_plus":
+        inertia = np.diag(pin.crba(ctrl, ctrl_data, q_d[0])).copy()
+        kp, kd = kp * inertia, kd * inertia
     neg_lim = -lim
     zero = np.zeros(dof)
 
+    def accel(qs, vs, u):
+        if has_friction:
+            u = u - viscous * vs - coulomb * np.sign(vs)
+        return aba(model, data, qs, vs, u)
+
     for k in range(steps):
         qk, vk, h = q[k], v[k], hs[k]
-        if computed_torque:
-            a_q = qdd_d[k] + kp * (q_d[k] - qk) + kd * (qd_d[k] - vk)
-            commanded[k] = rnea(model, data, qk, vk, a_q)
-            u = np.clip(commanded[k], neg_lim, lim)
-            tau[k] = u
-        else:
+        if controller == "none":
             u = zero
+        else:
+            e, e_dot = q_d[k] - qk, qd_d[k] - vk
+            if controller == "computed_torque":
+                cmd = rnea(ctrl, ctrl_data, qk, vk, a_d[k] + kp * e + kd * e_dot)
+                if has_friction:
+                    cmd = cmd + viscous * v_d[k] + coulomb * np.sign(v_d[k])
+            else:
+                cmd = gravity(ctrl, ctrl_data, qk) + kp * e + kd * e_dot
+            commanded[k] = cmd
+            u = np.clip(cmd, neg_lim, lim)
+            tau[k] = u
         hh = 0.5 * h
-        a1 = aba(model, data, qk, vk, u)
+        a1 = accel(qk, vk, u)
         v2 = vk + hh * a1
-        a2 = aba(model, data, qk + hh * vk, v2, u)
+        a2 = accel(qk + hh * vk, v2, u)
         v3 = vk + hh * a2
-        a3 = aba(model, data, qk + hh * v2, v3, u)
+        a3 = accel(qk + hh * v2, v3, u)
         v4 = vk + h * a3
-        a4 = aba(model, data, qk + h * v3, v4, u)
+        a4 = accel(qk + h * v3, v4, u)
         q[k + 1] = qk + (h / 6.0) * (vk + 2.0 * (v2 + v3) + v4)
         v[k + 1] = vk + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
 
@@ -157,4 +245,6 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
         max_error=float(abs_err.max()),
         final_error=float(abs_err[-1].max()),
         saturated_fraction=float(saturated.mean()) if steps else 0.0,
-        t=times, q=q, error=error, tau=tau)
+        t=times, q=q, error=error, tau=tau, max_joint_error=abs_err.max(axis=0),
+        controller=controller, mass_scale=float(options.mass_scale),
+        settle_time=float(options.settle_time))

@@ -219,7 +219,9 @@ def test_computed_torque_tracks_smooth_reference(model):
     tau_ref = closed_form_tau(REFERENCE.q, REFERENCE.qd, REFERENCE.qdd)
     np.testing.assert_allclose(report.tau[::10], tau_ref[:-1], atol=0.05)
     d = report.as_dict()
-    assert set(d) == {"rms_error", "max_error", "final_error", "saturated_fraction"}
+    assert {"rms_error", "max_error", "final_error", "saturated_fraction"} <= set(d)
+    assert d["controller"] == "computed_torque" and d["mass_scale"] == 1.0
+    assert len(d["max_joint_error"]) == 2 and max(d["max_joint_error"]) == d["max_error"]
     json.dumps(d)
 
 
@@ -257,7 +259,7 @@ def test_options_reject_non_positive_dt(dt):
 
 
 def test_options_reject_unknown_controller():
-    with pytest.raises(InvalidRequest, match="computed_torque, none") as info:
+    with pytest.raises(InvalidRequest, match="computed_torque, pd_plus, none") as info:
         TrackingOptions(controller="pid")
     assert info.value.field == "controller"
 
