@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 
 from collision import CollisionChecker
-from dynamics import check_torque, simulate_tracking
+from dynamics import Friction, check_torque, retime, simulate_tracking
 from planner import PoseGoal, RoadmapCache, plan, solve_pose
 from service.request import PlanRequest, WorldSpec, parse_request, request_id_of
 from service.response import PlanResponse
-from timing import limits_block, time_parameterize
+from timing import applied_limits, limits_block, time_parameterize
 from verify import verify_trajectory
 from worlds import World, load_world
 from worlds.erd import PREFIX as ERD_PREFIX
@@ -102,20 +102,21 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
         traj = _time_law(result.path, robot, request.timing)
     response.limits = _limits(robot, request.timing)
 
+    friction = Friction.from_dict(request.dynamics.friction, robot.joint_names)
     with _timed(timings, "dynamics"):
-        report = _torque_check(robot, traj, request)
+        traj, report = _torque_check(robot, traj, request, result.path, friction, response)
 
     with _timed(timings, "verify"):
         verification = verify_trajectory(traj, checker, response.limits, request.verify,
-                                         model=robot.model)
+                                         model=robot.model, friction=friction)
         if not verification.collision_free and request.timing.method in LAWS_LEAVING_THE_PATH:
             # the corner-cutting law's motion collides: follow the certified path exactly
             fallback = dataclasses.replace(request.timing, method="toppra")
             traj = _time_law(result.path, robot, fallback)
-            report = _torque_check(robot, traj, request)
             response.limits = _limits(robot, fallback)
+            traj, report = _torque_check(robot, traj, request, result.path, friction, response)
             verification = verify_trajectory(traj, checker, response.limits, request.verify,
-                                             model=robot.model)
+                                             model=robot.model, friction=friction)
             response.timing_fallback = "toppra"
     response.trajectory = {"t": traj.t, "q": traj.q, "qd": traj.qd, "qdd": traj.qdd,
                            "tau": report.tau}
@@ -134,7 +135,8 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
                         f"{request.verify.rate:g} Hz)", field="verify")
 
     with _timed(timings, "tracking"):
-        tracking = simulate_tracking(robot.model, robot.effort_limit, traj, request.tracking)
+        tracking = simulate_tracking(robot.model, robot.effort_limit, traj, request.tracking,
+                                     friction=friction)
     response.tracking = tracking.as_dict()
     response.status = Status.SUCCESS
     response.message = (f"planned {len(result.path)} waypoints, trajectory {traj.duration:.3f} s, "
@@ -158,14 +160,24 @@ def _limits(robot, options) -> dict:
     return block
 
 
-def _torque_check(robot, traj, request):
-    report = check_torque(robot.model, robot.effort_limit, traj)
-    if request.dynamics.check_torque and not report.torque_ok:
-        t_bad, joint = report.first_violation
-        raise TorqueInfeasible(f"joint {robot.joint_names[joint]} exceeds its effort limit "
-                               f"({robot.effort_limit[joint]:g} N m) at t = {t_bad:.3f} s",
-                               field="dynamics.check_torque")
-    return report
+def _torque_check(robot, traj, request, path, friction, response):
+    """(trajectory, torque report): retimed (TOPP-RA with the torque constraint, else the
+    smallest uniform slow-down) when the torques exceed the limits and dynamics.retime."""
+    report = check_torque(robot.model, robot.effort_limit, traj, friction=friction)
+    if report.torque_ok or not request.dynamics.check_torque:
+        return traj, report
+    if request.dynamics.retime:
+        lim = applied_limits(robot.velocity_limit, robot.acceleration_limit, request.timing)
+        out = retime(traj, robot.model, robot.effort_limit, friction=friction, path=path,
+                     velocity_limit=lim.velocity, acceleration_limit=lim.acceleration,
+                     dt=request.timing.dt, max_slowdown=request.dynamics.max_slowdown,
+                     joint_names=robot.joint_names)    # raises TorqueInfeasible if nothing helps
+        response.retimed = out.as_dict()
+        return out.trajectory, out.report
+    t_bad, joint = report.first_violation
+    raise TorqueInfeasible(f"joint {robot.joint_names[joint]} exceeds its effort limit "
+                           f"({robot.effort_limit[joint]:g} N m) at t = {t_bad:.3f} s; "
+                           f"dynamics.retime is off", field="dynamics.check_torque")
 
 
 def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray | PoseGoal]:

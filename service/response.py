@@ -32,6 +32,7 @@ class PlanResponse:
     limits: dict | None = None
     verification: dict | None = None
     timing_fallback: str | None = None
+    retimed: dict | None = None
     timings_ms: dict[str, float] = dataclasses.field(default_factory=dict)
 
     @property
@@ -53,6 +54,7 @@ class PlanResponse:
             "limits": self.limits,
             "verification": self.verification,
             "timing_fallback": self.timing_fallback,
+            "retimed": self.retimed,
         }
         out.update({k: v for k, v in optional.items() if v is not None})
         out["timings_ms"] = {k: round(v, 3) for k, v in self.timings_ms.items()}

@@ -92,3 +92,20 @@ def test_boundary_velocities_and_target_duration_reach_the_trajectory():
     bad = run({"world": "planar2r_wall", "start": "start", "goal": "goal",
                "timing": {"start_velocity": [0.1]}})
     assert bad.status is Status.INVALID_REQUEST and bad.field == "timing.start_velocity"
+
+
+def test_a_too_fast_trajectory_is_retimed_and_verified():
+    """planar2r_wall with effort limits far below what full-speed motion needs (via strong
+    viscous friction): without retime TORQUE_INFEASIBLE names a joint; with retime the
+    trajectory becomes feasible and passes the 1 kHz verification including effort."""
+    friction = {"viscous": {"joint1": 40.0, "joint2": 40.0}}
+    base = {"world": "planar2r_wall", "start": "start", "goal": "goal",
+            "dynamics": {"friction": friction, "retime": False}}
+    strict = run(base)
+    assert strict.status is Status.TORQUE_INFEASIBLE, strict.message
+    assert "joint" in strict.message
+    fixed = run({**base, "dynamics": {"friction": friction, "retime": True}}).as_json()
+    assert fixed["status"] == "SUCCESS", fixed["message"]
+    assert fixed["retimed"]["method"] in ("toppra", "time_scaling")
+    assert max(fixed["verification"]["limit_usage"]["effort"]) <= 1 + 1e-6
+    assert fixed["retimed"]["duration"] > 0

@@ -57,7 +57,7 @@ def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
     "acceleration", "jerk" (or None), "effort" (or None)} per-joint lists, as applied) and
     the robot's position limits, and its motion for collision with `checker`.
 
-    model: pinocchio model for the effort check (with payload); friction: (Fv, Fs) arrays
+    model: pinocchio model for the effort check (with payload); friction: a dynamics.Friction
     added to the inverse dynamics, or None.
     """
     robot = checker.robot
@@ -76,9 +76,7 @@ def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
             np.abs(values) / np.asarray(limits[kind])
     usage["effort"] = None
     if model is not None and limits.get("effort") is not None:
-        tau = inverse_dynamics(model, q, qd, qdd)
-        if friction is not None:
-            tau = tau + friction[0] * qd + friction[1] * np.sign(qd)
+        tau = inverse_dynamics(model, q, qd, qdd, friction=friction)
         usage["effort"] = np.abs(tau) / np.asarray(limits["effort"])
     violation = None
     for kind, used in usage.items():
