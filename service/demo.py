@@ -40,11 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     print(summary(response))
     if response["status"] != "SUCCESS":
         return 1
-    robot = load_world(args.world).robot
-    limits = {"joint_names": list(robot.joint_names), "lower": robot.lower.tolist(),
-              "upper": robot.upper.tolist(), "velocity": robot.velocity_limit.tolist(),
-              "effort": robot.effort_limit.tolist()}
-    png = plot_trajectory(response, limits, args.out / "trajectory.png")
+    joints = list(load_world(args.world).robot.joint_names)
+    png = plot_trajectory(response, joints, args.out / "trajectory.png")
     (args.out / "response.json").write_text(json.dumps(response))
     print(f"wrote {png} and {args.out / 'response.json'}")
     return 0

@@ -138,6 +138,9 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
         tracking = simulate_tracking(robot.model, robot.effort_limit, traj, request.tracking,
                                      friction=friction)
     response.tracking = tracking.as_dict()
+    # max-abs joint error over time, at the trajectory's own samples (for plots)
+    response.tracking["error_trace"] = {
+        "t": traj.t, "max_abs_error": np.interp(traj.t, tracking.t, np.abs(tracking.error).max(axis=1))}
     response.status = Status.SUCCESS
     response.message = (f"planned {len(result.path)} waypoints, trajectory {traj.duration:.3f} s, "
                         f"peak torque ratio {float(np.max(report.peak_torque_ratio)):.2f}, "

@@ -1,37 +1,45 @@
-"""Trajectory plots for people: q, qd, tau against their limits over time."""
+"""Trajectory plots for people: q, qd, qdd and tau against their limits, and the tracking
+error, over time."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 
-def plot_trajectory(response: dict, limits: dict, out: Path) -> Path:
-    """Write a PNG of a SUCCESS response's trajectory; `limits` holds (dof,) lists
-    `lower`, `upper`, `velocity`, `effort` and `joint_names`."""
+def plot_trajectory(response: dict, joint_names: list[str], out: Path) -> Path:
+    """Write a PNG of a SUCCESS response: its trajectory against the response's `limits`
+    block (dotted), and the simulated tracking error (log scale)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
 
-    traj = response["trajectory"]
+    traj, limits = response["trajectory"], response["limits"]
     t = np.asarray(traj["t"])
-    rows = [("q", "position [rad]", limits["lower"], limits["upper"]),
-            ("qd", "velocity [rad/s]", [-v for v in limits["velocity"]], limits["velocity"]),
-            ("tau", "torque [N m]", [-e for e in limits["effort"]], limits["effort"])]
-    fig, axes = plt.subplots(len(rows), 1, figsize=(10, 9), sharex=True)
+    neg = lambda values: [-v for v in values]  # noqa: E731
+    rows = [("q", "position [rad]", limits["position"]["lower"], limits["position"]["upper"]),
+            ("qd", "velocity [rad/s]", neg(limits["velocity"]), limits["velocity"]),
+            ("qdd", "acceleration [rad/s²]", neg(limits["acceleration"]), limits["acceleration"]),
+            ("tau", "torque [N m]", neg(limits["effort"]), limits["effort"])]
+    fig, axes = plt.subplots(len(rows) + 1, 1, figsize=(10, 12), sharex=True)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, (key, label, lo, hi) in zip(axes, rows):
         values = np.asarray(traj[key])
         for j in range(values.shape[1]):
             c = colors[j % len(colors)]
-            ax.plot(t, values[:, j], color=c, label=limits["joint_names"][j])
+            ax.plot(t, values[:, j], color=c, label=joint_names[j])
             ax.axhline(lo[j], color=c, linestyle=":", linewidth=0.8)
             ax.axhline(hi[j], color=c, linestyle=":", linewidth=0.8)
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
+    trace = response["tracking"]["error_trace"]
+    axes[-1].semilogy(trace["t"], np.maximum(trace["max_abs_error"], 1e-12), color="k")
+    axes[-1].set_ylabel("tracking error [rad]\n(max over joints)")
+    axes[-1].grid(True, alpha=0.3, which="both")
     axes[0].legend(loc="upper right", fontsize="small", ncol=4)
-    axes[0].set_title(f"{response.get('id') or 'trajectory'}: dotted lines are the limits")
+    axes[0].set_title(f"{response.get('id') or 'trajectory'} ({limits['method']}): dotted lines "
+                      f"are the limits applied")
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)

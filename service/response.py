@@ -49,7 +49,7 @@ class PlanResponse:
             "trajectory": None if self.trajectory is None else
             {k: np.asarray(v).tolist() for k, v in self.trajectory.items()},
             "feasibility": self.feasibility,
-            "tracking": self.tracking,
+            "tracking": None if self.tracking is None else _plain(self.tracking),
             "planner_stats": self.planner_stats,
             "limits": self.limits,
             "verification": self.verification,
@@ -59,3 +59,10 @@ class PlanResponse:
         out.update({k: v for k, v in optional.items() if v is not None})
         out["timings_ms"] = {k: round(v, 3) for k, v in self.timings_ms.items()}
         return out
+
+
+def _plain(value):
+    """Arrays inside nested dicts as lists."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value.tolist() if isinstance(value, np.ndarray) else value
