@@ -169,9 +169,17 @@ def cmd_serve(args) -> int:
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
-    with PlanningServer(listen=args.listen, connect=args.connect):
-        print(f"zenplan serving on {', '.join(args.listen or []) or '(no listen endpoint)'}",
-              file=sys.stderr, flush=True)
+    if args.workers is not None and args.workers < 0 or args.max_queue < 1:
+        raise UsageError("--workers must be >= 0 and --max-queue >= 1")
+    for d in args.world_dir:
+        if not Path(d).is_dir():
+            raise UsageError(f"--world-dir {d}: not a directory")
+    with PlanningServer(listen=args.listen, connect=args.connect, prefix=args.prefix,
+                        workers=args.workers, max_queue=args.max_queue,
+                        world_dirs=args.world_dir, zenoh_config=args.zenoh_config) as server:
+        print(f"zenplan serving on {', '.join(args.listen or []) or '(no listen endpoint)'} "
+              f"as {server.id} ({server.pool.workers} worker processes)", file=sys.stderr,
+              flush=True)
         stop.wait()
     return 0
 
@@ -219,6 +227,15 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--listen", action="append", help=f"endpoint to listen on "
                    f"(repeatable; default {DEFAULT_ENDPOINT})")
     p.add_argument("--connect", action="append", default=[], help="endpoint to connect to (repeatable)")
+    p.add_argument("--workers", type=int, default=0,
+                   help="planning worker processes (default: one per core; 0: a thread here)")
+    p.add_argument("--max-queue", type=int, default=64,
+                   help="requests waiting or running beyond which new ones get OVERLOADED")
+    p.add_argument("--prefix", default="zenplan", help="key prefix (default zenplan)")
+    p.add_argument("--world-dir", action="append", default=[],
+                   help="directory whose world, URDF, SRDF, scene and request files requests may "
+                        "name (repeatable; the built-in worlds always)")
+    p.add_argument("--zenoh-config", help="Zenoh JSON5 config file (TLS, access control)")
     p.set_defaults(func=cmd_serve)
 
     p = sub.add_parser("request", help="send a request file to a server and print its answer")

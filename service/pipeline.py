@@ -21,7 +21,10 @@ from service.request import PlanRequest, WorldSpec, parse_request, request_id_of
 from service.response import PlanResponse
 from timing import applied_limits, limits_block, time_parameterize
 from verify import verify_trajectory
+from service.policy import check_path
+from service.provenance import versions, world_hash
 from worlds import World, load_world
+from worlds.loader import builtin_worlds, resolve_world
 from worlds.erd import PREFIX as ERD_PREFIX
 from worlds.erd import erd_paths
 from worlds.loader import attachment_from
@@ -47,11 +50,12 @@ def run(payload: bytes | str | dict | PlanRequest) -> PlanResponse:
     """Run a request through load, plan, timing, dynamics and tracking. Never raises."""
     timings: dict[str, float] = {}
     t_total = time.perf_counter()
-    response = PlanResponse(status=Status.INTERNAL_ERROR, timings_ms=timings)
+    response = PlanResponse(status=Status.INTERNAL_ERROR, timings_ms=timings, stage="load")
     try:
         request = payload if isinstance(payload, PlanRequest) else parse_request(payload)
         response.id = request.id
         _run_stages(request, response, timings)
+        response.stage = None
     except ZenplanError as e:
         response.status, response.message, response.field = e.status, e.message, e.field
     except Exception as e:  # noqa: BLE001 - the pipeline must answer, never crash the caller
@@ -64,9 +68,12 @@ def run(payload: bytes | str | dict | PlanRequest) -> PlanResponse:
     return response
 
 
-def _timed(timings: dict, stage: str):
+def _timed(timings: dict, stage: str, response: PlanResponse | None = None):
+    """Time a stage into timings (ms); the response records it as the stage running."""
     class _Timer:
         def __enter__(self):
+            if response is not None:
+                response.stage = stage
             self.t0 = time.perf_counter()
 
         def __exit__(self, *exc):
@@ -77,15 +84,16 @@ def _timed(timings: dict, stage: str):
 
 
 def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> None:
-    with _timed(timings, "load"):
+    with _timed(timings, "load", response):
         world, start, goal = load_problem(request)
         checker = checker_for(world, request.planner.resolution)
+        response.provenance = {**versions(), "world_hash": _world_hash(request, world)}
         _require_valid(checker, start, "start", InvalidStart)
         if not isinstance(goal, PoseGoal):
             _require_valid(checker, goal, "goal", InvalidGoal)
     robot = world.robot
 
-    with _timed(timings, "plan"):
+    with _timed(timings, "plan", response):
         ik_stats = {}
         if isinstance(goal, PoseGoal):
             t0 = time.perf_counter()
@@ -94,19 +102,20 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
             ik_stats = {"ik_solutions": len(goal), "ik_time_s": time.perf_counter() - t0}
         result = plan(checker, start, goal, request.planner, ROADMAPS)
     response.seed = result.seed
+    response.provenance["seed"] = result.seed
     response.path = result.path
     response.planner_stats = {"planning_time_s": result.planning_time,
                               "simplify_time_s": result.simplify_time, **ik_stats, **result.stats}
 
-    with _timed(timings, "timing"):
+    with _timed(timings, "timing", response):
         traj = _time_law(result.path, robot, request.timing)
     response.limits = _limits(robot, request.timing)
 
     friction = Friction.from_dict(request.dynamics.friction, robot.joint_names)
-    with _timed(timings, "dynamics"):
+    with _timed(timings, "dynamics", response):
         traj, report = _torque_check(robot, traj, request, result.path, friction, response)
 
-    with _timed(timings, "verify"):
+    with _timed(timings, "verify", response):
         verification = verify_trajectory(traj, checker, response.limits, request.verify,
                                          model=robot.model, friction=friction)
         if not verification.collision_free and request.timing.method in LAWS_LEAVING_THE_PATH:
@@ -134,7 +143,7 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
             raise error(f"joint {joint} exceeds its {kind} limit at t = {at:.4f} s (verified at "
                         f"{request.verify.rate:g} Hz)", field="verify")
 
-    with _timed(timings, "tracking"):
+    with _timed(timings, "tracking", response):
         tracking = simulate_tracking(robot.model, robot.effort_limit, traj, request.tracking,
                                      friction=friction)
     response.tracking = tracking.as_dict()
@@ -187,6 +196,8 @@ def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray | 
     """The world and the start and goal configurations (rad) a request names (a pose goal
     stays a PoseGoal: IK needs the checker)."""
     problem = None
+    for field, value in _named_files(request):
+        check_path(value, field)
     if request.moveit_request is not None:
         problem = load_moveit_request(Path(request.moveit_request))
     spec = request.world
@@ -205,6 +216,31 @@ def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray | 
     start = request.start if request.start is not None else problem.start
     goal = request.goal if request.goal is not None else problem.goal
     return world, _resolve(world, start, "start"), _resolve(world, goal, "goal")
+
+
+def _named_files(request: PlanRequest) -> list[tuple[str, str]]:
+    """(field, path) of every file a request names (built-in world names are not files)."""
+    files = []
+    if isinstance(request.world, str) and not request.world.startswith(ERD_PREFIX) \
+            and request.world not in builtin_worlds():
+        files.append(("world", request.world))
+    if isinstance(request.world, WorldSpec):
+        files += [(f"world.{k}", v) for k in ("urdf", "srdf", "moveit_scene")
+                  if (v := getattr(request.world, k)) is not None]
+    if request.moveit_request is not None:
+        files.append(("moveit_request", request.moveit_request))
+    return files
+
+
+def _world_hash(request: PlanRequest, world: World) -> str:
+    paths = [Path(v) for _, v in _named_files(request)]
+    if isinstance(request.world, str) and request.world in builtin_worlds():
+        paths.append(resolve_world(request.world))
+    if world.robot.source:
+        paths.append(Path(world.robot.source))   # the URDF
+    extra = json.dumps([request.world if isinstance(request.world, str) else None,
+                        list(request.attached), list(world.robot.joint_names)])
+    return world_hash(sorted(set(p for p in paths if p.is_file())), extra)
 
 
 @lru_cache(maxsize=64)

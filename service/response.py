@@ -23,6 +23,7 @@ class PlanResponse:
     message: str = ""
     id: str | None = None
     field: str | None = None
+    stage: str | None = None
     seed: int | None = None
     path: np.ndarray | None = None
     trajectory: dict[str, np.ndarray] | None = None
@@ -33,6 +34,8 @@ class PlanResponse:
     verification: dict | None = None
     timing_fallback: str | None = None
     retimed: dict | None = None
+    provenance: dict | None = None
+    served_by: str | None = None
     timings_ms: dict[str, float] = dataclasses.field(default_factory=dict)
 
     @property
@@ -44,6 +47,8 @@ class PlanResponse:
         out = {"id": self.id, "status": self.status.value, "message": self.message}
         optional = {
             "field": self.field,
+            "stage": self.stage,
+            "detail": None if self.field is None else {"field": self.field},
             "seed": self.seed,
             "path": None if self.path is None else self.path.tolist(),
             "trajectory": None if self.trajectory is None else
@@ -55,6 +60,8 @@ class PlanResponse:
             "verification": self.verification,
             "timing_fallback": self.timing_fallback,
             "retimed": self.retimed,
+            "provenance": self.provenance,
+            "served_by": self.served_by,
         }
         out.update({k: v for k, v in optional.items() if v is not None})
         out["timings_ms"] = {k: round(v, 3) for k, v in self.timings_ms.items()}

@@ -1,71 +1,179 @@
-"""The Zenoh planning service: queryables on `zenplan/plan` (the pipeline) and `zenplan/check`
-(start/goal validity).
+"""The Zenoh planning service.
 
-The Zenoh callback only enqueues the query; a worker thread runs the pipeline
-and replies, so the callback never blocks on planning.
+Keys (prefix `zenplan` unless configured):
+  {prefix}/plan, {prefix}/check          the pipeline / start-goal validity (any server)
+  {prefix}/worker/{id}/plan, .../check   the same on one server (clients spreading a batch)
+  {prefix}/health                        status, version, queue depth, workers (every server)
+  {prefix}/worlds                        built-in and world-directory worlds: joints, limits
+  liveliness {prefix}/workers/{id}       present while the server runs
+
+The Zenoh callbacks never block on planning: they hand the payload bytes to a bounded pool of
+worker processes (or, with workers = 0, one thread) and the answer is sent when it is done;
+past the queue bound the reply is OVERLOADED at once.
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import os
 import queue
+import secrets
+import socket
 import threading
+import time
+from pathlib import Path
 
 import zenoh
 
-from service import pipeline
-from service.check import check
-from service.response import PlanResponse
-from service.transport import CHECK_KEY, PLAN_KEY, session_config
-from worlds.errors import Status
+from service.policy import WORLD_DIRS_ENV
+from service.provenance import versions
+from service.transport import DEFAULT_PREFIX, session_config
 
 log = logging.getLogger("zenplan.server")
+
+OVERLOADED = "OVERLOADED"
+
+
+class InlinePool:
+    """One worker thread in this process: the pool interface without processes (tests,
+    embedding, workers = 0)."""
+
+    def __init__(self, max_queue: int = 64):
+        self.max_queue = max_queue
+        self.workers = 0
+        self._queue: queue.Queue = queue.Queue()
+        self._pending = 0
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._serve, name="zenplan-worker", daemon=True)
+        self._thread.start()
+
+    def submit(self, kind: str, payload: bytes, on_done) -> bool:
+        with self._lock:
+            if self._pending >= self.max_queue:
+                return False
+            self._pending += 1
+        self._queue.put((kind, payload, on_done))
+        return True
+
+    def depth(self) -> int:
+        return self._pending
+
+    def _serve(self) -> None:
+        from service.worker import answer
+
+        while (item := self._queue.get()) is not None:
+            kind, payload, on_done = item
+            try:
+                on_done(answer(kind, payload))
+            finally:
+                with self._lock:
+                    self._pending -= 1
+
+    def close(self, timeout: float = 60.0) -> None:
+        self._queue.put(None)
+        self._thread.join(timeout=timeout)
+
+
+def warm_up() -> None:
+    """Load the built-in worlds and their collision checkers (numba compiles or loads its
+    cache here) so that the first request does not pay for it."""
+    from service.pipeline import checker_for
+    from worlds import load_world
+    from worlds.loader import builtin_worlds
+
+    for name in builtin_worlds():
+        checker_for(load_world(name), 0.05)
 
 
 class PlanningServer:
     """Serve planning requests on a Zenoh session until `close()`.
 
-    listen/connect: Zenoh endpoints, e.g. ["tcp/127.0.0.1:7447"].
+    listen/connect: Zenoh endpoints, e.g. ["tcp/127.0.0.1:7447"]; workers: planning worker
+    processes (None: one per core; 0: one thread in this process); max_queue: requests
+    waiting or running beyond which new ones are OVERLOADED; world_dirs: directories whose
+    files requests may name (besides the built-in worlds); zenoh_config: a Zenoh JSON5
+    config file (TLS, access control) whose settings the endpoints are added to.
     """
 
-    def __init__(self, *, listen: list[str] | None = None, connect: list[str] | None = None):
-        self._session = zenoh.open(session_config(listen=listen, connect=connect))
-        self._queries: queue.Queue = queue.Queue()
-        self._worker = threading.Thread(target=self._serve, name="zenplan-worker", daemon=True)
-        self._worker.start()
-        self._queryables = [
-            self._session.declare_queryable(PLAN_KEY, lambda q: self._queries.put(("plan", q))),
-            self._session.declare_queryable(CHECK_KEY, lambda q: self._queries.put(("check", q))),
+    def __init__(self, *, listen: list[str] | None = None, connect: list[str] | None = None,
+                 prefix: str = DEFAULT_PREFIX, workers: int | None = 0, max_queue: int = 64,
+                 world_dirs: list[str] = (), zenoh_config: str | None = None):
+        self.id = f"{socket.gethostname()}-{os.getpid()}-{secrets.token_hex(2)}"
+        self.prefix = prefix
+        self.started = time.time()
+        self.served = 0
+        self.world_dirs = [str(Path(d).resolve()) for d in world_dirs]
+        os.environ[WORLD_DIRS_ENV] = os.pathsep.join(self.world_dirs)   # workers inherit it
+        if workers == 0:
+            self.pool = InlinePool(max_queue)
+            warm_up()
+        else:
+            from service.pool import WorkerPool
+
+            self.pool = WorkerPool(workers, max_queue=max_queue)
+        self._session = zenoh.open(session_config(listen=listen, connect=connect,
+                                                  config_file=zenoh_config))
+        own = f"{prefix}/worker/{self.id}"
+        self._declared = [
+            self._session.declare_queryable(f"{prefix}/plan", self._on("plan")),
+            self._session.declare_queryable(f"{prefix}/check", self._on("check")),
+            self._session.declare_queryable(f"{own}/plan", self._on("plan")),
+            self._session.declare_queryable(f"{own}/check", self._on("check")),
+            self._session.declare_queryable(f"{prefix}/health", self._health),
+            self._session.declare_queryable(f"{prefix}/worlds", self._worlds),
+            self._session.liveliness().declare_token(f"{prefix}/workers/{self.id}"),
         ]
 
-    def _serve(self) -> None:
-        while True:
-            item = self._queries.get()
-            if item is None:
-                return
-            kind, query = item
-            with query:
-                try:
-                    payload = query.payload.to_bytes() if query.payload is not None else b""
-                    answer = pipeline.run(payload).as_json() if kind == "plan" else check(payload)
-                except Exception as e:  # noqa: BLE001 - a query must always get an answer
-                    log.exception("failed to run a query")
-                    answer = PlanResponse(status=Status.INTERNAL_ERROR,
-                                          message=f"internal error: {e}").as_json()
-                try:
-                    query.reply(query.key_expr, json.dumps(answer).encode())
-                except zenoh.ZError:
-                    log.warning("could not reply to a query (client gone?)")
-                log.info(json.dumps({"key": kind, "id": answer.get("id"), "status": answer["status"],
+    def _on(self, kind: str):
+        def callback(query: zenoh.Query) -> None:
+            payload = query.payload.to_bytes() if query.payload is not None else b""
+            t0 = time.perf_counter()
+
+            def done(answer: dict) -> None:
+                if kind == "plan":
+                    answer["served_by"] = self.id
+                self.served += 1
+                self._reply(query, answer)
+                log.info(json.dumps({"server": self.id, "key": kind, "id": answer.get("id"),
+                                     "status": answer.get("status"), "stage": answer.get("stage"),
+                                     "wall_ms": round((time.perf_counter() - t0) * 1e3, 1),
                                      "timings_ms": answer.get("timings_ms")}))
 
+            if not self.pool.submit(kind, payload, done):
+                self._reply(query, {"id": None, "status": OVERLOADED, "stage": "service",
+                                    "served_by": self.id,
+                                    "message": f"server {self.id} has {self.pool.depth()} requests "
+                                               f"waiting or running (limit reached); retry later "
+                                               f"or elsewhere"})
+        return callback
+
+    def _reply(self, query: zenoh.Query, answer: dict) -> None:
+        with query:
+            try:
+                query.reply(query.key_expr, json.dumps(answer).encode())
+            except zenoh.ZError:
+                log.warning("could not reply to a query (client gone?)")
+
+    def health(self) -> dict:
+        return {"status": "ok", "server": self.id, "version": versions()["zenplan"],
+                "versions": versions(), "queue_depth": self.pool.depth(),
+                "workers": self.pool.workers, "served": self.served,
+                "uptime_s": round(time.time() - self.started, 3), "world_dirs": self.world_dirs}
+
+    def _health(self, query: zenoh.Query) -> None:
+        self._reply(query, self.health())
+
+    def _worlds(self, query: zenoh.Query) -> None:
+        from service.worlds_index import worlds_index
+
+        self._reply(query, {"server": self.id, "worlds": worlds_index(self.world_dirs)})
+
     def close(self) -> None:
-        """Stop accepting queries, finish the one in flight, close the session."""
-        for queryable in self._queryables:
-            queryable.undeclare()
-        self._queries.put(None)
-        self._worker.join(timeout=60)
+        """Stop accepting queries, answer what is in flight, close the session."""
+        for item in self._declared:
+            item.undeclare()
+        self.pool.close()
         self._session.close()
 
     def __enter__(self) -> PlanningServer:

@@ -18,6 +18,7 @@ class Status(str, enum.Enum):
     TIMING_FAILED = "TIMING_FAILED"
     TORQUE_INFEASIBLE = "TORQUE_INFEASIBLE"
     INTERNAL_ERROR = "INTERNAL_ERROR"
+    OVERLOADED = "OVERLOADED"          # the server's queue is full: retry later or elsewhere
 
 
 class ZenplanError(Exception):

@@ -1,0 +1,512 @@
+"""A bounded pool of planning worker processes, for the Zenoh server.
+
+Planning is CPU-bound Python, so requests run in worker processes that keep their loaded
+worlds, collision checkers and PRM roadmaps warm (`service.pipeline` caches them per process).
+The caller (a Zenoh callback) never blocks: `submit` queues the request bytes and returns at
+once; `on_done(answer)` later gets the JSON-ready answer from a pool thread, and the caller
+replies (Zenoh queries cannot cross processes).
+
+    submit --> waiting (FIFO) --dispatch--> worker process: pipeline.run / check.check
+                                                  |
+    on_done(answer) <-- reply thread <-- JSON text (or: worker died / past deadline)
+
+Workers are started with the "spawn" method (the parent has Zenoh and numba threads, which
+fork would copy in a broken state). Parent and workers exchange raw bytes and JSON text over
+one pipe per worker; nothing is unpickled on either side.
+
+One supervisor thread owns the workers: it hands waiting requests to idle workers, reads
+their answers, notices dead workers (process sentinels) and requests past their deadline
+(planner.time_limit + deadline_margin, counted from dispatch), and replaces such workers.
+A second thread calls `on_done`, so a slow callback never delays dispatch or deadlines.
+"""
+
+from __future__ import annotations
+
+import collections
+import contextlib
+import json
+import logging
+import math
+import multiprocessing
+import os
+import queue
+import signal
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from multiprocessing import connection
+
+from worlds.errors import Status
+
+log = logging.getLogger("zenplan.pool")
+
+KINDS = ("plan", "check")
+DEFAULT_TIME_LIMIT = 5.0     # s, PlannerOptions.time_limit's default
+MAX_TIME_LIMIT = 600.0       # s, PlannerOptions.time_limit's maximum
+MAX_START_FAILURES = 3       # a worker slot whose process died this often before ready is broken
+_STOP = b""                  # parent -> worker: exit
+
+
+@dataclass(eq=False)
+class _Job:
+    """One accepted request, from `submit` until its `on_done` is queued."""
+
+    number: int
+    kind: str
+    payload: bytes
+    on_done: Callable[[dict], None]
+    budget: float = 0.0            # s, from dispatch to deadline
+    deadline: float | None = None  # time.monotonic() s, set at dispatch
+    answered: bool = False
+
+
+@dataclass(eq=False)
+class _Worker:
+    """A worker process, the parent's end of its pipe and the request it runs."""
+
+    slot: int
+    process: multiprocessing.process.BaseProcess
+    conn: connection.Connection
+    ready: bool = False
+    job: _Job | None = None
+
+
+class WorkerPool:
+    """Run "plan" and "check" requests in `workers` processes, at most `max_queue` at a time.
+
+    workers: process count (default os.cpu_count()). max_queue: requests waiting plus running
+    beyond which `submit` refuses. deadline_margin: s added to a request's planner.time_limit
+    (twice it for pose goals: IK and planning each get the limit) to give its deadline,
+    counted from when a worker takes it. warm: built-in world names (or world file paths)
+    each worker loads, with their collision checkers, before it takes requests.
+    """
+
+    def __init__(self, workers: int | None = None, *, max_queue: int = 64,
+                 deadline_margin: float = 5.0, warm: tuple[str, ...] = ()):
+        workers = (os.cpu_count() or 1) if workers is None else workers
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"workers must be a positive integer, got {workers!r}")
+        if isinstance(max_queue, bool) or not isinstance(max_queue, int) or max_queue < 1:
+            raise ValueError(f"max_queue must be a positive integer, got {max_queue!r}")
+        if not isinstance(deadline_margin, (int, float)) or not math.isfinite(deadline_margin):
+            raise ValueError(f"deadline_margin must be a finite number of seconds, "
+                             f"got {deadline_margin!r}")
+        if isinstance(warm, str) or not all(isinstance(w, str) and w for w in warm):
+            raise ValueError(f"warm must be a tuple of world names, got {warm!r}")
+        self._count = workers
+        self._max_queue = max_queue
+        self._margin = float(deadline_margin)
+        self._warm = tuple(warm)
+        self._ctx = multiprocessing.get_context("spawn")
+
+        self._lock = threading.Lock()
+        self._changed = threading.Condition(self._lock)   # a worker became ready, or gone
+        self._waiting: collections.deque[_Job] = collections.deque()
+        self._outstanding = 0          # accepted and not yet answered
+        self._numbers = 0
+        self._closing = False
+        self._close_deadline = math.inf
+        self._ready_count = 0
+        self._wake_r, self._wake_w = os.pipe()
+        os.set_blocking(self._wake_r, False)
+        os.set_blocking(self._wake_w, False)
+
+        # supervisor-owned state
+        self._workers: list[_Worker | None] = [None] * workers
+        self._restart_at = [0.0] * workers
+        self._start_failures = [0] * workers
+
+        self._replies: queue.SimpleQueue = queue.SimpleQueue()
+        self._reply_thread = threading.Thread(target=self._reply_loop, name="zenplan-pool-reply",
+                                              daemon=True)
+        self._reply_thread.start()
+        for slot in range(workers):
+            self._start(slot)
+        self._supervisor = threading.Thread(target=self._supervise, name="zenplan-pool",
+                                            daemon=True)
+        self._supervisor.start()
+
+    # -- the caller's side ----------------------------------------------------------------
+
+    @property
+    def workers(self) -> int:
+        """Number of worker processes the pool keeps running."""
+        return self._count
+
+    def depth(self) -> int:
+        """Requests accepted and not yet answered (waiting plus running)."""
+        with self._lock:
+            return self._outstanding
+
+    def pids(self) -> list[int]:
+        """Process ids of the current worker processes (those starting included)."""
+        return [w.process.pid for w in list(self._workers) if w is not None]
+
+    def wait_ready(self, timeout: float | None = None) -> bool:
+        """Block until every worker has started (imports and warm worlds loaded); False on
+        timeout (s) or when the pool closes first."""
+        with self._changed:
+            return self._changed.wait_for(
+                lambda: self._closing or self._ready_count == self._count, timeout) \
+                and not self._closing
+
+    def submit(self, kind: str, payload: bytes, on_done: Callable[[dict], None]) -> bool:
+        """Queue a request; never blocks. kind: "plan" or "check"; payload: the request's
+        JSON bytes, as received. False (and `on_done` is never called) when `max_queue`
+        requests are already waiting or running, or the pool is closing; otherwise
+        `on_done(answer)` is called exactly once, from a pool thread."""
+        if kind not in KINDS:
+            raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        payload = bytes(payload)
+        with self._lock:
+            if self._closing or self._outstanding >= self._max_queue:
+                return False
+            self._numbers += 1
+            self._outstanding += 1
+            self._waiting.append(_Job(self._numbers, kind, payload, on_done))
+            self._wake()
+        return True
+
+    def close(self, timeout: float = 10.0) -> None:
+        """Stop accepting requests and stop the workers; idempotent.
+
+        Requests running get until `timeout` (s) to finish, then an INTERNAL_ERROR answer;
+        waiting ones are answered INTERNAL_ERROR "server shutting down" at once. Returns
+        when every worker process has exited and every answer has been handed to `on_done`
+        (unless close is called from inside an `on_done`)."""
+        with self._changed:
+            if not self._closing:
+                self._closing = True
+                self._close_deadline = time.monotonic() + max(0.0, timeout)
+                self._wake()
+                self._changed.notify_all()
+        self._supervisor.join(max(0.0, timeout) + 30.0)
+        if self._supervisor.is_alive():   # only if the supervisor is stuck: no orphans anyway
+            log.error("pool supervisor did not stop; killing the worker processes")
+            for worker in list(self._workers):
+                if worker is not None:
+                    worker.process.kill()
+        self._replies.put(None)
+        if threading.current_thread() is not self._reply_thread:
+            self._reply_thread.join(30.0)
+
+    def __enter__(self) -> WorkerPool:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- supervisor -----------------------------------------------------------------------
+
+    def _wake(self) -> None:
+        """Make the supervisor's wait return (called with the lock held)."""
+        with contextlib.suppress(BlockingIOError):   # full: a wake-up is already pending
+            os.write(self._wake_w, b"x")
+
+    def _start(self, slot: int) -> None:
+        parent_conn, child_conn = self._ctx.Pipe(duplex=True)
+        process = self._ctx.Process(target=_worker_main, args=(child_conn, self._warm),
+                                    name=f"zenplan-worker-{slot}", daemon=True)
+        try:
+            with _sigint_blocked():   # the child inherits the mask: no KeyboardInterrupt at birth
+                process.start()
+        except OSError as e:
+            log.error("cannot start worker process %d: %s", slot, e)
+            parent_conn.close()
+            self._start_failed(slot)
+            return
+        finally:
+            child_conn.close()
+        self._workers[slot] = _Worker(slot, process, parent_conn)
+
+    def _start_failed(self, slot: int) -> None:
+        self._start_failures[slot] += 1
+        self._restart_at[slot] = time.monotonic() + min(2.0 ** self._start_failures[slot], 30.0)
+
+    def _supervise(self) -> None:
+        try:
+            while True:
+                self._dispatch()
+                busy = [w for w in self._workers if w is not None and w.job is not None]
+                if self._closing and (not busy or time.monotonic() >= self._close_deadline):
+                    return
+                objects: dict = {self._wake_r: None}
+                for w in self._workers:
+                    if w is not None:
+                        objects[w.conn] = w
+                        objects[w.process.sentinel] = w
+                for obj in connection.wait(list(objects), self._wait_time(busy)):
+                    worker = objects[obj]
+                    if worker is None:
+                        with contextlib.suppress(BlockingIOError):
+                            os.read(self._wake_r, 4096)
+                    elif self._workers[worker.slot] is worker:   # not replaced meanwhile
+                        if obj is worker.conn:
+                            self._receive(worker)
+                        else:
+                            self._lost(worker)
+                self._expire()
+                self._restart()
+        finally:
+            self._shut_down()
+
+    def _wait_time(self, busy: list[_Worker]) -> float | None:
+        times = [w.job.deadline for w in busy]
+        times += [t for t, w in zip(self._restart_at, self._workers) if w is None]
+        if self._closing:
+            times.append(self._close_deadline)
+        return None if not times else max(0.0, min(times) - time.monotonic())
+
+    def _dispatch(self) -> None:
+        """Hand waiting requests to idle workers, oldest first."""
+        if all(n >= MAX_START_FAILURES for n in self._start_failures):
+            self._fail_waiting("no worker process could start; see the server log")
+        for worker in self._workers:
+            if worker is None or not worker.ready or worker.job is not None:
+                continue
+            with self._lock:
+                if self._closing or not self._waiting:
+                    return
+                job = self._waiting.popleft()
+            job.budget = _budget(job.kind, job.payload, self._margin)
+            try:
+                worker.conn.send_bytes(f"{job.number} {job.kind}\n".encode() + job.payload)
+            except OSError:   # it died since; the job goes back to the front
+                with self._lock:
+                    self._waiting.appendleft(job)
+                self._lost(worker)
+                continue
+            job.deadline = time.monotonic() + job.budget
+            worker.job = job
+
+    def _receive(self, worker: _Worker) -> None:
+        try:
+            text = worker.conn.recv_bytes()
+        except (EOFError, OSError):
+            self._lost(worker)
+            return
+        self._handle(worker, text)
+
+    def _handle(self, worker: _Worker, text: bytes) -> None:
+        try:
+            message = json.loads(text)
+        except (ValueError, RecursionError) as e:
+            message = {"n": worker.job.number if worker.job else None,
+                       "answer": _service_error(Status.INTERNAL_ERROR, f"worker process "
+                                                f"{worker.process.pid} sent an unreadable "
+                                                f"answer: {e}")}
+        if not isinstance(message, dict):
+            message = {}
+        if message.get("ready"):
+            for name, problem in message.get("warm", {}).items():
+                if problem is not None:
+                    log.warning("worker %d could not warm world %s: %s", worker.process.pid,
+                                name, problem)
+            worker.ready = True
+            self._start_failures[worker.slot] = 0
+            with self._changed:
+                self._ready_count += 1
+                self._changed.notify_all()
+        elif worker.job is not None and message.get("n") == worker.job.number:
+            job, worker.job = worker.job, None
+            self._finish(job, message["answer"])
+
+    def _lost(self, worker: _Worker) -> None:
+        """The worker's process exited: take any answer it sent last, answer its request
+        INTERNAL_ERROR otherwise, and schedule a fresh worker."""
+        with contextlib.suppress(EOFError, OSError):
+            while worker.job is not None and worker.conn.poll(0):
+                self._handle(worker, worker.conn.recv_bytes())
+        self._discard(worker)
+        code = worker.process.exitcode
+        if worker.job is not None:
+            log.warning("worker process %d died (exit code %s) running request %d",
+                        worker.process.pid, code, worker.job.number)
+            self._finish(worker.job, _service_error(
+                Status.INTERNAL_ERROR, f"worker process {worker.process.pid} died (exit code "
+                f"{code}) while running this request", worker.job.payload))
+        elif not worker.ready:
+            log.error("worker process %d died while starting (exit code %s)",
+                      worker.process.pid, code)
+            self._start_failed(worker.slot)
+        else:
+            log.warning("idle worker process %d died (exit code %s)", worker.process.pid, code)
+
+    def _discard(self, worker: _Worker) -> None:
+        """Kill and reap the worker's process and forget it."""
+        worker.process.kill()
+        worker.process.join(5.0)
+        worker.conn.close()
+        self._workers[worker.slot] = None
+        if worker.ready:
+            with self._changed:
+                self._ready_count -= 1
+                self._changed.notify_all()
+
+    def _expire(self) -> None:
+        """Answer TIMED_OUT the requests past their deadline, and kill their workers."""
+        now = time.monotonic()
+        for worker in list(self._workers):
+            if worker is None or worker.job is None or worker.job.deadline > now:
+                continue
+            job, worker.job = worker.job, None
+            log.warning("request %d passed its %.1f s deadline; killing worker process %d",
+                        job.number, job.budget, worker.process.pid)
+            self._finish(job, _service_error(
+                Status.TIMED_OUT, f"no answer within the request's deadline of {job.budget:.1f} s "
+                f"(planner.time_limit + {self._margin:g} s); worker process "
+                f"{worker.process.pid} was stopped", job.payload))
+            self._discard(worker)
+
+    def _restart(self) -> None:
+        if self._closing:
+            return
+        now = time.monotonic()
+        for slot, worker in enumerate(self._workers):
+            if worker is None and now >= self._restart_at[slot]:
+                self._start(slot)
+
+    def _finish(self, job: _Job, answer: dict) -> None:
+        if job.answered:
+            return
+        job.answered = True
+        with self._lock:
+            self._outstanding -= 1
+        self._replies.put((job.on_done, answer))
+
+    def _fail_waiting(self, message: str) -> None:
+        with self._lock:
+            jobs, self._waiting = list(self._waiting), collections.deque()
+        for job in jobs:
+            self._finish(job, _service_error(Status.INTERNAL_ERROR, message, job.payload))
+
+    def _shut_down(self) -> None:
+        """Answer what is left, stop the workers (politely when idle), close the pipes."""
+        with self._lock:
+            self._closing = True
+        self._fail_waiting("server shutting down")
+        for worker in self._workers:
+            if worker is not None and worker.job is not None:
+                job, worker.job = worker.job, None
+                self._finish(job, _service_error(
+                    Status.INTERNAL_ERROR, "server shutting down: the request was still running "
+                    "at the end of the shutdown timeout", job.payload))
+                worker.process.kill()
+            elif worker is not None:
+                with contextlib.suppress(OSError):
+                    worker.conn.send_bytes(_STOP)
+        until = time.monotonic() + 2.0
+        for worker in self._workers:
+            if worker is not None:
+                worker.process.join(max(0.0, until - time.monotonic()))
+                if worker.process.is_alive():   # still importing, or stuck
+                    worker.process.kill()
+                    worker.process.join(5.0)
+                worker.conn.close()
+        with self._changed:
+            self._ready_count = 0
+            self._changed.notify_all()
+            os.close(self._wake_r)
+            os.close(self._wake_w)
+
+    def _reply_loop(self) -> None:
+        while (item := self._replies.get()) is not None:
+            on_done, answer = item
+            try:
+                on_done(answer)
+            except Exception:  # noqa: BLE001 - a caller's callback must not stop the replies
+                log.exception("a request's on_done callback raised")
+
+
+def _budget(kind: str, payload: bytes, margin: float) -> float:
+    """Seconds from dispatch to deadline: the request's planner.time_limit (read leniently:
+    the default when absent or invalid, capped at the options' maximum), doubled for a
+    planned pose goal (IK, then planning), plus `margin`; at least 0."""
+    from service.request import MAX_REQUEST_BYTES
+
+    limit = DEFAULT_TIME_LIMIT
+    request = None
+    if len(payload) <= MAX_REQUEST_BYTES:
+        with contextlib.suppress(ValueError, RecursionError):
+            request = json.loads(payload)
+    if isinstance(request, dict):
+        planner = request.get("planner")
+        value = planner.get("time_limit") if isinstance(planner, dict) else None
+        if (isinstance(value, (int, float)) and not isinstance(value, bool)
+                and math.isfinite(value) and value > 0):
+            limit = min(float(value), MAX_TIME_LIMIT)
+        goal = request.get("goal")
+        if kind == "plan" and isinstance(goal, dict) and "pose" in goal:
+            limit *= 2
+    return max(0.0, limit + margin)
+
+
+def _service_error(status: Status, message: str, payload: bytes | None = None) -> dict:
+    """An answer the pool itself gives (the worker gave none)."""
+    from service.request import request_id_of
+
+    return {"id": None if payload is None else request_id_of(payload), "status": status.value,
+            "stage": "service", "message": message}
+
+
+@contextlib.contextmanager
+def _sigint_blocked():
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+# -- the worker process -------------------------------------------------------------------
+
+def _worker_main(conn: connection.Connection, warm: tuple[str, ...]) -> None:
+    """Serve requests from the parent until it sends _STOP or goes away.
+
+    Receives b"<number> <kind>\\n" + payload; sends JSON text {"n": number, "answer": {...}}
+    (first {"ready": true, "warm": {world: null or the error}}, once the imports are done)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent handles shutdown
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    from service import pipeline
+    from service.check import check
+
+    conn.send_bytes(json.dumps({"ready": True, "warm": _warm_worlds(warm)}).encode())
+    while True:
+        try:
+            message = conn.recv_bytes()
+        except (EOFError, OSError):
+            return
+        if message == _STOP:
+            return
+        header, _, payload = message.partition(b"\n")
+        number, kind = header.decode().split(" ")
+        try:
+            answer = pipeline.run(payload).as_json() if kind == "plan" else check(payload)
+            text = json.dumps({"n": int(number), "answer": answer})
+        except Exception as e:  # noqa: BLE001 - answer, and keep serving
+            logging.getLogger("zenplan").exception("worker failed on request %s", number)
+            text = json.dumps({"n": int(number), "answer": _service_error(
+                Status.INTERNAL_ERROR, f"internal error: {type(e).__name__}: {e}", payload)})
+        try:
+            conn.send_bytes(text.encode())
+        except OSError:
+            return
+
+
+def _warm_worlds(names: tuple[str, ...]) -> dict[str, str | None]:
+    """Load each world and build its default-resolution checker (numba kernels compiled or
+    loaded from cache) in this process; the error message of each that fails, else None."""
+    from planner.options import PlannerOptions
+    from service import pipeline
+    from worlds import load_world
+    from worlds.errors import ZenplanError
+
+    out = {}
+    for name in names:
+        try:
+            pipeline.checker_for(load_world(name), PlannerOptions().resolution)
+            out[name] = None
+        except ZenplanError as e:
+            out[name] = e.message
+    return out

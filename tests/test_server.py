@@ -1,0 +1,167 @@
+"""The Zenoh service's keys, limits and robustness, against real `zenplan serve` processes on
+loopback (scouting off)."""
+
+import json
+import random
+import shutil
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import zenoh
+
+from service.transport import session_config
+
+ROOT = Path(__file__).resolve().parents[1]
+GOOD = {"world": "planar2r_wall", "start": "start", "goal": "goal", "planner": {"seed": 5}}
+STRUCTURED = {"id", "status", "message"}
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Server:
+    """A `zenplan serve` subprocess on a free loopback port."""
+
+    def __init__(self, *args: str):
+        self.endpoint = f"tcp/127.0.0.1:{_free_port()}"
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "service.cli", "serve", "--listen", self.endpoint, *args],
+            stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 60
+        line = ""
+        while "zenplan serving" not in line:
+            line = self.process.stderr.readline()
+            assert line and time.monotonic() < deadline, "server did not start"
+        self.id = line.split(" as ")[1].split()[0]
+        threading.Thread(target=self.process.stderr.read, daemon=True).start()   # drain logs
+
+    def stop(self) -> int:
+        self.process.terminate()
+        return self.process.wait(timeout=30)
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = Server("--workers", "0", "--world-dir", str(ROOT / "tests"))
+    yield s
+    assert s.stop() == 0
+
+
+@pytest.fixture(scope="module")
+def session(server):
+    with zenoh.open(session_config(connect=[server.endpoint])) as s:
+        time.sleep(0.3)   # learn the server's queryables
+        yield s
+
+
+def get(session, key: str, payload: bytes | None = None, timeout: float = 30.0) -> dict:
+    replies = list(session.get(key, payload=payload, timeout=timeout))
+    assert replies, f"no reply on {key}"
+    assert replies[0].ok is not None, replies[0].err.payload.to_string()
+    return json.loads(replies[0].ok.payload.to_bytes())
+
+
+def test_health_worlds_and_liveliness(server, session):
+    health = get(session, "zenplan/health")
+    assert health["status"] == "ok" and health["server"] == server.id
+    assert health["queue_depth"] == 0 and health["version"]
+    worlds = {w["name"]: w for w in get(session, "zenplan/worlds")["worlds"]}
+    assert [j["name"] for j in worlds["planar2r_wall"]["joints"]] == ["joint1", "joint2"]
+    assert "arm7_table" in worlds
+    tokens = [str(r.ok.key_expr) for r in session.liveliness().get("zenplan/workers/*", timeout=5)]
+    assert f"zenplan/workers/{server.id}" in tokens
+
+
+def test_answers_carry_provenance_and_the_server(server, session):
+    out = get(session, "zenplan/plan", json.dumps(GOOD).encode())
+    assert out["status"] == "SUCCESS", out["message"]
+    assert out["served_by"] == server.id
+    prov = out["provenance"]
+    assert prov["seed"] == 5 and len(prov["world_hash"]) == 16
+    assert set(prov) >= {"zenplan", "ompl", "fcl", "pinocchio", "toppra", "ruckig"}
+    own = get(session, f"zenplan/worker/{server.id}/plan", json.dumps(GOOD).encode())
+    assert own["path"] == out["path"]    # same seed, same path, on the server's own key
+
+
+def test_files_outside_the_world_directories_are_refused(session, tmp_path):
+    outside = tmp_path / "w.toml"
+    shutil.copy(ROOT / "worlds" / "data" / "planar2r_wall.toml", outside)
+    for world, field in ((str(outside), "world"), ("../../../etc/passwd", "world"),
+                         ({"urdf": "/etc/passwd"}, "world.urdf")):
+        out = get(session, "zenplan/plan", json.dumps({**GOOD, "world": world}).encode())
+        assert out["status"] == "INVALID_REQUEST" and out["field"] == field, out
+        assert out["stage"] == "load"
+
+
+def test_errors_name_their_stage(session):
+    out = get(session, "zenplan/plan", json.dumps({**GOOD, "start": [9.0, 9.0]}).encode())
+    assert out["status"] == "INVALID_START" and out["stage"] == "load"
+    assert out["detail"] == {"field": "start"}
+
+
+def _mutations(rng: random.Random) -> list[bytes]:
+    good = json.dumps(GOOD)
+    out = [b"", b"{", b"null", b"[]", b"\xff\xfe", b'{"world": 1}', b'{"world": "../../etc"}',
+           b'{"world": "planar2r_wall", "start": [NaN, 0], "goal": "goal"}',
+           json.dumps({**GOOD, "start": [0.0] * 100000}).encode(),
+           json.dumps({**GOOD, "planner": {"time_limit": -1}}).encode(),
+           json.dumps({**GOOD, "planner": {"type": "nope"}}).encode(),
+           json.dumps({**GOOD, "world": {"urdf": "../" * 20 + "etc/passwd"}}).encode(),
+           b"x" * (2 << 20)]
+    values = [None, True, -1, 1e308, "x", [], {}, [1, 2, 3], "../../etc/passwd"]
+    while len(out) < 1000:
+        kind = rng.randrange(4)
+        if kind == 0:      # random bytes
+            out.append(bytes(rng.randrange(256) for _ in range(rng.randrange(1, 200))))
+        elif kind == 1:    # truncated JSON
+            out.append(good[: rng.randrange(1, len(good))].encode())
+        elif kind == 2:    # a field replaced by a wrong value
+            body = json.loads(good)
+            key = rng.choice(["world", "start", "goal", "planner", "timing", "id", "extra"])
+            body[key] = rng.choice(values)
+            out.append(json.dumps(body).encode())
+        else:              # a byte flipped
+            raw = bytearray(good.encode())
+            raw[rng.randrange(len(raw))] = rng.randrange(256)
+            out.append(bytes(raw))
+    return out
+
+
+def test_fuzz_every_payload_gets_a_structured_answer(session):
+    rng = random.Random(7)
+    statuses = {}
+    for payload in _mutations(rng):
+        out = get(session, "zenplan/plan", payload, timeout=30)
+        assert STRUCTURED <= set(out), out
+        assert "Traceback" not in out["message"]
+        statuses[out["status"]] = statuses.get(out["status"], 0) + 1
+    assert statuses.get("INVALID_REQUEST", 0) > 500
+    assert "INTERNAL_ERROR" not in statuses, statuses
+    assert get(session, "zenplan/health")["status"] == "ok"
+    assert get(session, "zenplan/plan", json.dumps(GOOD).encode())["status"] == "SUCCESS"
+
+
+def test_a_full_queue_answers_overloaded_at_once():
+    server = Server("--workers", "0", "--max-queue", "1")
+    try:
+        with zenoh.open(session_config(connect=[server.endpoint])) as s:
+            time.sleep(0.3)
+            slow = json.dumps({**GOOD, "planner": {"type": "rrtstar", "time_limit": 2.0}}).encode()
+            first = threading.Thread(target=lambda: get(s, "zenplan/plan", slow))
+            first.start()
+            time.sleep(0.5)
+            t0 = time.monotonic()
+            out = get(s, "zenplan/plan", json.dumps(GOOD).encode())
+            assert out["status"] == "OVERLOADED" and time.monotonic() - t0 < 1.0
+            first.join()
+            assert get(s, "zenplan/plan", json.dumps(GOOD).encode())["status"] == "SUCCESS"
+    finally:
+        assert server.stop() == 0
