@@ -221,9 +221,8 @@ def load_problem(request: PlanRequest) -> tuple[World, np.ndarray, np.ndarray | 
 def _named_files(request: PlanRequest) -> list[tuple[str, str]]:
     """(field, path) of every file a request names (built-in world names are not files)."""
     files = []
-    if isinstance(request.world, str) and not request.world.startswith(ERD_PREFIX) \
-            and request.world not in builtin_worlds():
-        files.append(("world", request.world))
+    if isinstance(request.world, str) and ("/" in request.world or request.world.endswith(".toml")):
+        files.append(("world", request.world))     # a world file; other names are built-ins
     if isinstance(request.world, WorldSpec):
         files += [(f"world.{k}", v) for k in ("urdf", "srdf", "moveit_scene")
                   if (v := getattr(request.world, k)) is not None]
