@@ -165,3 +165,28 @@ def test_a_full_queue_answers_overloaded_at_once():
             assert get(s, "zenplan/plan", json.dumps(GOOD).encode())["status"] == "SUCCESS"
     finally:
         assert server.stop() == 0
+
+
+def _rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    raise AssertionError("no VmRSS")
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc for RSS")
+def test_soak_keeps_resident_memory_flat(server, session):
+    """2000 small requests (start/goal checks, requests failing validation, and every 20th a
+    full plan): resident memory after them stays within 50 MB of where it was after 100."""
+    check = json.dumps({**GOOD, "id": "soak"}).encode()
+    invalid = json.dumps({**GOOD, "start": [9.0, 9.0]}).encode()
+    baseline = None
+    for k in range(2000):
+        if k % 20 == 0:
+            key, payload = "zenplan/plan", json.dumps({**GOOD, "planner": {"seed": 1 + k}}).encode()
+        else:
+            key, payload = ("zenplan/check", check) if k % 2 else ("zenplan/plan", invalid)
+        assert get(session, key, payload)["status"] in ("SUCCESS", "INVALID_START")
+        if k == 99:
+            baseline = _rss_mb(server.process.pid)
+    assert _rss_mb(server.process.pid) - baseline < 50
