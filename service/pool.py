@@ -18,12 +18,15 @@ One supervisor thread owns the workers: it hands waiting requests to idle worker
 their answers, notices dead workers (process sentinels) and requests past their deadline
 (planner.time_limit + deadline_margin, counted from dispatch), and replaces such workers.
 A second thread calls `on_done`, so a slow callback never delays dispatch or deadlines.
+Workers are born with SIGINT blocked and then ignore it: a Ctrl-C reaches the parent, which
+shuts the pool down.
 """
 
 from __future__ import annotations
 
 import collections
 import contextlib
+import dataclasses
 import json
 import logging
 import math
@@ -31,24 +34,27 @@ import multiprocessing
 import os
 import queue
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
-from multiprocessing import connection
+from multiprocessing import connection, resource_tracker
 
+from planner.options import PlannerOptions
+from service.request import MAX_REQUEST_BYTES, request_id_of
 from worlds.errors import Status
 
 log = logging.getLogger("zenplan.pool")
 
 KINDS = ("plan", "check")
-DEFAULT_TIME_LIMIT = 5.0     # s, PlannerOptions.time_limit's default
-MAX_TIME_LIMIT = 600.0       # s, PlannerOptions.time_limit's maximum
+_TIME_LIMIT = {f.name: f for f in dataclasses.fields(PlannerOptions)}["time_limit"]
+DEFAULT_TIME_LIMIT = _TIME_LIMIT.default              # s
+MAX_TIME_LIMIT = _TIME_LIMIT.metadata["maximum"]      # s
 MAX_START_FAILURES = 3       # a worker slot whose process died this often before ready is broken
 _STOP = b""                  # parent -> worker: exit
 
 
-@dataclass(eq=False)
+@dataclasses.dataclass(eq=False)
 class _Job:
     """One accepted request, from `submit` until its `on_done` is queued."""
 
@@ -56,12 +62,12 @@ class _Job:
     kind: str
     payload: bytes
     on_done: Callable[[dict], None]
-    budget: float = 0.0            # s, from dispatch to deadline
+    budget: float | None = None    # s, from dispatch to deadline (None: from the request)
     deadline: float | None = None  # time.monotonic() s, set at dispatch
     answered: bool = False
 
 
-@dataclass(eq=False)
+@dataclasses.dataclass(eq=False)
 class _Worker:
     """A worker process, the parent's end of its pipe and the request it runs."""
 
@@ -121,6 +127,9 @@ class WorkerPool:
         self._reply_thread = threading.Thread(target=self._reply_loop, name="zenplan-pool-reply",
                                               daemon=True)
         self._reply_thread.start()
+        # the first spawn starts multiprocessing's resource tracker, which unblocks SIGINT in
+        # the calling thread on its way; start it now so _sigint_blocked holds for the workers
+        resource_tracker.ensure_running()
         for slot in range(workers):
             self._start(slot)
         self._supervisor = threading.Thread(target=self._supervise, name="zenplan-pool",
@@ -151,20 +160,26 @@ class WorkerPool:
                 lambda: self._closing or self._ready_count == self._count, timeout) \
                 and not self._closing
 
-    def submit(self, kind: str, payload: bytes, on_done: Callable[[dict], None]) -> bool:
+    def submit(self, kind: str, payload: bytes, on_done: Callable[[dict], None], *,
+               deadline: float | None = None) -> bool:
         """Queue a request; never blocks. kind: "plan" or "check"; payload: the request's
-        JSON bytes, as received. False (and `on_done` is never called) when `max_queue`
-        requests are already waiting or running, or the pool is closing; otherwise
-        `on_done(answer)` is called exactly once, from a pool thread."""
+        JSON bytes, as received; deadline: s from dispatch (default: the request's
+        planner.time_limit + deadline_margin). False (and `on_done` is never called) when
+        `max_queue` requests are already waiting or running, or the pool is closing;
+        otherwise `on_done(answer)` is called exactly once, from a pool thread."""
         if kind not in KINDS:
             raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
-        payload = bytes(payload)
+        if deadline is not None and not (isinstance(deadline, (int, float))
+                                         and math.isfinite(deadline) and deadline >= 0):
+            raise ValueError(f"deadline must be a finite number of seconds >= 0, got {deadline!r}")
+        job = _Job(0, kind, bytes(payload), on_done, budget=deadline)
         with self._lock:
             if self._closing or self._outstanding >= self._max_queue:
                 return False
             self._numbers += 1
             self._outstanding += 1
-            self._waiting.append(_Job(self._numbers, kind, payload, on_done))
+            job.number = self._numbers
+            self._waiting.append(job)
             self._wake()
         return True
 
@@ -253,9 +268,10 @@ class WorkerPool:
 
     def _wait_time(self, busy: list[_Worker]) -> float | None:
         times = [w.job.deadline for w in busy]
-        times += [t for t, w in zip(self._restart_at, self._workers) if w is None]
         if self._closing:
             times.append(self._close_deadline)
+        else:
+            times += [t for t, w in zip(self._restart_at, self._workers) if w is None]
         return None if not times else max(0.0, min(times) - time.monotonic())
 
     def _dispatch(self) -> None:
@@ -269,7 +285,8 @@ class WorkerPool:
                 if self._closing or not self._waiting:
                     return
                 job = self._waiting.popleft()
-            job.budget = _budget(job.kind, job.payload, self._margin)
+            if job.budget is None:
+                job.budget = _budget(job.kind, job.payload, self._margin)
             try:
                 worker.conn.send_bytes(f"{job.number} {job.kind}\n".encode() + job.payload)
             except OSError:   # it died since; the job goes back to the front
@@ -354,9 +371,8 @@ class WorkerPool:
             log.warning("request %d passed its %.1f s deadline; killing worker process %d",
                         job.number, job.budget, worker.process.pid)
             self._finish(job, _service_error(
-                Status.TIMED_OUT, f"no answer within the request's deadline of {job.budget:.1f} s "
-                f"(planner.time_limit + {self._margin:g} s); worker process "
-                f"{worker.process.pid} was stopped", job.payload))
+                Status.TIMED_OUT, f"no answer within the request's deadline of {job.budget:.1f} s; "
+                f"worker process {worker.process.pid} was stopped", job.payload))
             self._discard(worker)
 
     def _restart(self) -> None:
@@ -393,6 +409,8 @@ class WorkerPool:
                     Status.INTERNAL_ERROR, "server shutting down: the request was still running "
                     "at the end of the shutdown timeout", job.payload))
                 worker.process.kill()
+            elif worker is not None and not worker.ready:   # still importing: no use waiting
+                worker.process.kill()
             elif worker is not None:
                 with contextlib.suppress(OSError):
                     worker.conn.send_bytes(_STOP)
@@ -400,7 +418,7 @@ class WorkerPool:
         for worker in self._workers:
             if worker is not None:
                 worker.process.join(max(0.0, until - time.monotonic()))
-                if worker.process.is_alive():   # still importing, or stuck
+                if worker.process.is_alive():   # stuck
                     worker.process.kill()
                     worker.process.join(5.0)
                 worker.conn.close()
@@ -423,8 +441,6 @@ def _budget(kind: str, payload: bytes, margin: float) -> float:
     """Seconds from dispatch to deadline: the request's planner.time_limit (read leniently:
     the default when absent or invalid, capped at the options' maximum), doubled for a
     planned pose goal (IK, then planning), plus `margin`; at least 0."""
-    from service.request import MAX_REQUEST_BYTES
-
     limit = DEFAULT_TIME_LIMIT
     request = None
     if len(payload) <= MAX_REQUEST_BYTES:
@@ -444,8 +460,6 @@ def _budget(kind: str, payload: bytes, margin: float) -> float:
 
 def _service_error(status: Status, message: str, payload: bytes | None = None) -> dict:
     """An answer the pool itself gives (the worker gave none)."""
-    from service.request import request_id_of
-
     return {"id": None if payload is None else request_id_of(payload), "status": status.value,
             "stage": "service", "message": message}
 
@@ -475,10 +489,10 @@ def _worker_main(conn: connection.Connection, warm: tuple[str, ...]) -> None:
     while True:
         try:
             message = conn.recv_bytes()
-        except (EOFError, OSError):
-            return
+        except (EOFError, OSError):   # the parent is gone
+            _exit()
         if message == _STOP:
-            return
+            _exit()
         header, _, payload = message.partition(b"\n")
         number, kind = header.decode().split(" ")
         try:
@@ -491,13 +505,20 @@ def _worker_main(conn: connection.Connection, warm: tuple[str, ...]) -> None:
         try:
             conn.send_bytes(text.encode())
         except OSError:
-            return
+            _exit()
+
+
+def _exit() -> None:
+    """Leave at once: the worker holds nothing to clean up, and tearing down the interpreter
+    (numba, pinocchio, OMPL modules) takes over a second."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def _warm_worlds(names: tuple[str, ...]) -> dict[str, str | None]:
     """Load each world and build its default-resolution checker (numba kernels compiled or
     loaded from cache) in this process; the error message of each that fails, else None."""
-    from planner.options import PlannerOptions
     from service import pipeline
     from worlds import load_world
     from worlds.errors import ZenplanError
