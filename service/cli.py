@@ -141,6 +141,28 @@ def cmd_check(args) -> int:
     return 0 if failures == 0 else 1
 
 
+def cmd_batch(args) -> int:
+    from service.batch import BatchOptions, NoServer, load_problems, run_batch, summary
+    from worlds.errors import ZenplanError
+
+    if args.local and args.connect:
+        raise UsageError("give --connect or --local, not both")
+    connect = () if args.local else tuple(args.connect or [DEFAULT_ENDPOINT])
+    output = Path(args.output)
+    try:
+        options = BatchOptions(connect=connect, local=args.local, jobs=args.jobs,
+                               resume=args.resume, prefix=args.prefix, timeout=args.timeout)
+        problems = load_problems(args.problems, urdf=args.urdf, srdf=args.srdf)
+        report = run_batch(problems, output, options)
+    except NoServer as e:
+        print(f"zenplan batch: {e.message}", file=sys.stderr)
+        return 1
+    except ZenplanError as e:
+        raise UsageError(e.message) from None
+    print(summary(report, output))
+    return 0 if report.complete else 1
+
+
 def cmd_request(args) -> int:
     from service.client import ServiceError, request
 
@@ -223,11 +245,29 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="one JSON result per line")
     p.set_defaults(func=cmd_check)
 
+    p = sub.add_parser("batch", help="run a problem set through servers (or here), one JSON "
+                                     "result line per problem")
+    p.add_argument("problems", nargs="+", help="request JSON, JSONL of requests, or folders of "
+                                              "MoveIt sceneNNNN.yaml/requestNNNN.yaml pairs")
+    p.add_argument("-o", "--output", required=True, help="results JSONL, appended to as "
+                                                         "answers arrive")
+    p.add_argument("--connect", action="append", help=f"server endpoint (repeatable; default "
+                                                      f"{DEFAULT_ENDPOINT})")
+    p.add_argument("--local", action="store_true", help="plan in this process, no servers")
+    p.add_argument("--jobs", type=int, help="requests in flight (default: 2 per live server); "
+                                            "with --local, processes (default 1)")
+    p.add_argument("--resume", action="store_true", help="skip problems already in --output")
+    _world_file_flags(p)
+    p.add_argument("--prefix", default="zenplan", help="key prefix (default zenplan)")
+    p.add_argument("--timeout", type=float, default=120.0,
+                   help="seconds to wait for one answer before sending it elsewhere")
+    p.set_defaults(func=cmd_batch)
+
     p = sub.add_parser("serve", help="serve planning requests over Zenoh")
     p.add_argument("--listen", action="append", help=f"endpoint to listen on "
                    f"(repeatable; default {DEFAULT_ENDPOINT})")
     p.add_argument("--connect", action="append", default=[], help="endpoint to connect to (repeatable)")
-    p.add_argument("--workers", type=int, default=0,
+    p.add_argument("--workers", type=int, default=None,
                    help="planning worker processes (default: one per core; 0: a thread here)")
     p.add_argument("--max-queue", type=int, default=64,
                    help="requests waiting or running beyond which new ones get OVERLOADED")

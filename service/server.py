@@ -36,8 +36,8 @@ OVERLOADED = "OVERLOADED"
 
 
 class InlinePool:
-    """One worker thread in this process: the pool interface without processes (tests,
-    embedding, workers = 0)."""
+    """One worker thread in this process: the interface of service.pool.WorkerPool without
+    processes (embedding, debugging, workers = 0)."""
 
     def __init__(self, max_queue: int = 64):
         self.max_queue = max_queue
@@ -110,8 +110,10 @@ class PlanningServer:
             warm_up()
         else:
             from service.pool import WorkerPool
+            from worlds.loader import builtin_worlds
 
-            self.pool = WorkerPool(workers, max_queue=max_queue)
+            self.pool = WorkerPool(workers, max_queue=max_queue, warm=tuple(builtin_worlds()))
+            self.pool.wait_ready()
         self._session = zenoh.open(session_config(listen=listen, connect=connect,
                                                   config_file=zenoh_config))
         own = f"{prefix}/worker/{self.id}"
@@ -159,6 +161,7 @@ class PlanningServer:
         return {"status": "ok", "server": self.id, "version": versions()["zenplan"],
                 "versions": versions(), "queue_depth": self.pool.depth(),
                 "workers": self.pool.workers, "served": self.served,
+                "worker_pids": self.pool.pids() if hasattr(self.pool, "pids") else [],
                 "uptime_s": round(time.time() - self.started, 3), "world_dirs": self.world_dirs}
 
     def _health(self, query: zenoh.Query) -> None:

@@ -190,3 +190,32 @@ def test_soak_keeps_resident_memory_flat(server, session):
         if k == 99:
             baseline = _rss_mb(server.process.pid)
     assert _rss_mb(server.process.pid) - baseline < 50
+
+
+def test_a_killed_worker_costs_only_its_request():
+    """With worker processes: SIGKILL the worker running a request; that request is answered
+    INTERNAL_ERROR, the worker is replaced and the next request succeeds."""
+    import os
+    import signal
+
+    server = Server("--workers", "1")
+    try:
+        with zenoh.open(session_config(connect=[server.endpoint])) as s:
+            time.sleep(0.3)
+            pids = get(s, "zenplan/health")["worker_pids"]
+            assert len(pids) == 1
+            slow = json.dumps({**GOOD, "id": "doomed",
+                               "planner": {"type": "rrtstar", "time_limit": 3.0}}).encode()
+            answers = []
+            asking = threading.Thread(target=lambda: answers.append(get(s, "zenplan/plan", slow)))
+            asking.start()
+            time.sleep(1.0)
+            os.kill(pids[0], signal.SIGKILL)
+            asking.join(timeout=30)
+            assert answers and answers[0]["status"] == "INTERNAL_ERROR", answers
+            assert answers[0]["id"] == "doomed" and answers[0]["stage"] == "service"
+            out = get(s, "zenplan/plan", json.dumps(GOOD).encode(), timeout=90)
+            assert out["status"] == "SUCCESS", out["message"]
+            assert get(s, "zenplan/health")["worker_pids"] != pids
+    finally:
+        assert server.stop() == 0
