@@ -30,6 +30,15 @@ GROUP_SIZE = 6
 SPHERE_MIN_STEP = 0.005
 # the exact layer gives up certifying (and reports a collision) below this step (rad)
 EXACT_MIN_STEP = 1e-4
+# pair clearance tables (fast.pair_table): the largest loss of their bound within a cell (m),
+# as a fraction of the pair's median clearance and at least TABLE_MIN_LOSS, with at most
+# TABLE_NODES nodes, values capped at TABLE_CAP (m: only clearances below the spheres'
+# growth over an edge piece matter)
+TABLE_LOSS = 0.15
+TABLE_MIN_LOSS = 0.001
+TABLE_NODES = 40_000
+TABLE_CAP = 0.1
+TABLE_CACHE_SIZE = 64     # tables kept for reuse by later checkers (up to ~1 MB each)
 
 
 @dataclass(frozen=True)
@@ -231,7 +240,8 @@ class CollisionChecker:
         model = self._model
         J = model.njoints
         parent = np.array([0] + [model.parents[j] for j in range(1, J)], dtype=np.int64)
-        placement = np.stack([np.eye(4)] + [model.jointPlacements[j].homogeneous for j in range(1, J)])
+        placement = np.stack([np.eye(4)[:3]] + [model.jointPlacements[j].homogeneous[:3]
+                                                for j in range(1, J)])
         axis = np.zeros((J, 3))
         prismatic = np.zeros(J, dtype=np.bool_)
         data = model.createData()
@@ -285,7 +295,6 @@ class CollisionChecker:
             while j > 0:
                 self._carried[b, j] = 1
                 j = model.parents[j]
-        self._world_arrays = _world_arrays(self.world.obstacles, self.padding, self._ignored)
         self._one_state = np.zeros((1, model.nq))
         self._one_flags = np.zeros((1, len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
         self._lower, self._upper = np.array(self.robot.lower), np.array(self.robot.upper)
@@ -295,6 +304,61 @@ class CollisionChecker:
         self._pair_joint = [_common_ancestor(model, joints[i], joints[j]) for i, j in self.checked_pairs]
         self._pairs = np.array([(i, j, c) for (i, j), c in zip(self.checked_pairs, self._pair_joint)],
                                dtype=np.int64).reshape(-1, 3)
+        world = dict(zip(("box_c", "box_r", "box_h", "cap_a", "cap_b", "cap_r", "hs_n", "hs_d",
+                          "o_cull", "skip"),
+                         _world_arrays(self.world.obstacles, self.padding, self._ignored)))
+        P = len(self._pairs)
+        arrays = dict(placement=placement, axis=axis, l_local=self._links[1], l_radius=self._links[2],
+                      g_local=self._groups[0], g_radius=self._groups[1], s_local=self._s_local,
+                      s_radius=self._s_radius, **world, parent=parent, prismatic=prismatic,
+                      l_joint=self._links[0], l_gfirst=self._links[3], l_glast=self._links[4],
+                      g_first=self._groups[2], g_last=self._groups[3], pairs=self._pairs,
+                      l_sweep=np.array([self._sweep[a:b].max(axis=0) for a, b in
+                                        zip(self._links[3], self._links[4])]).reshape(-1, J),
+                      t_meta=np.zeros((P, 6)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)))
+        arrays.update(self._pair_tables(fast.pack(arrays)))
+        # the sphere-layer model, packed as the kernels of collision/fast.py take it
+        self._args = fast.pack(arrays)
+
+    def _pair_tables(self, packed: tuple[np.ndarray, np.ndarray]) -> dict:
+        """Clearance tables (fast.pair_table) of the checked pairs whose relative pose hangs
+        on one or two revolute joints with finite limits, as the packed fields t_meta, t_grid
+        and t_nodes; shared between the checkers of one robot (_TABLE_CACHE)."""
+        parent, placement, axis, prismatic = self._chain
+        l_joint, g_first, g_last = self._links[0], self._groups[2], self._groups[3]
+        l_gfirst, l_glast = self._links[3], self._links[4]
+        lower, upper = self._lower, self._upper
+        P = len(self._pairs)
+
+        def _spheres_of(l):
+            return np.arange(g_first[l_gfirst[l]], g_last[l_glast[l] - 1])
+
+        meta, grid, nodes, used = np.zeros((P, 6), dtype=np.int64), np.zeros((P, 6)), [], 0
+        for p, (a, b, c) in enumerate(self._pairs):
+            joints = sorted({j for l in (a, b) for j in _joints_below(parent, l_joint[l], c)})
+            if not 1 <= len(joints) <= 2 or any(prismatic[j] for j in joints) \
+                    or not np.all(np.isfinite(upper[np.array(joints) - 1] - lower[np.array(joints) - 1])):
+                continue
+            spheres = np.r_[_spheres_of(a), _spheres_of(b)]
+            lip = np.zeros((len(self._s_radius), 2))
+            for m, j in enumerate(joints):
+                for s in spheres:
+                    lip[s, m] = _axis_reach(self._chain, j, self._s_joint[s], self._s_local[s])
+            joints2 = (joints + [0])[:2]
+            key = (tuple(joints2), placement.tobytes(), axis.tobytes(), lower.tobytes(),
+                   upper.tobytes(), *((int(l_joint[l]), self._s_local[_spheres_of(l)].tobytes(),
+                                       self._s_radius[_spheres_of(l)].tobytes()) for l in (a, b)))
+            if key not in _TABLE_CACHE:
+                if len(_TABLE_CACHE) >= TABLE_CACHE_SIZE:     # e.g. many attached objects
+                    _TABLE_CACHE.pop(next(iter(_TABLE_CACHE)))
+                _TABLE_CACHE[key] = _pair_table(packed, p, joints2, lower, upper, lip)
+            g, table = _TABLE_CACHE[key]
+            meta[p] = (1, joints2[0], g[0, 2], joints2[1], g[1, 2], used)
+            grid[p] = (g[0, 0], g[0, 1], g[0, 3], g[1, 0], g[1, 1], g[1, 3])
+            nodes.append(table)
+            used += len(table)
+        return {"t_meta": meta, "t_grid": grid,
+                "t_nodes": np.concatenate(nodes) if nodes else np.zeros((0, 3))}
 
     def _sweep_bounds(self, joints: np.ndarray, local_reach: np.ndarray) -> np.ndarray:
         """(n, J): for items carried by `joints` whose points lie within `local_reach` m of that
@@ -312,13 +376,6 @@ class CollisionChecker:
                 j = int(parent[j])
         return out
 
-    @cached_property
-    def _args(self) -> tuple:
-        """The sphere-layer arrays, in the order the kernels of collision/fast.py take them."""
-        parent, placement, axis, prismatic = self._chain
-        return (parent, placement, axis, prismatic, *self._links, *self._groups, self._s_local,
-                self._s_radius, *self._world_arrays, self._pairs)
-
     # -- public queries ----------------------------------------------------------------
 
     def within_limits(self, q: np.ndarray) -> bool:
@@ -332,7 +389,7 @@ class CollisionChecker:
     def is_valid(self, q: np.ndarray) -> bool:
         """True if q (dof,) rad is within joint limits and collision-free."""
         q = np.asarray(q, dtype=float)
-        if (q < self.robot.lower).any() or (q > self.robot.upper).any():
+        if not ((q >= self.robot.lower) & (q <= self.robot.upper)).all():     # NaN too
             return False
         self._one_state[0] = q
         fast.states_flags(self._one_state, *self._args, self._one_flags)
@@ -516,6 +573,7 @@ def _bodies(world: World) -> list[_Body]:
 
 
 _SPHERE_CACHE: dict[tuple, object] = {}
+_TABLE_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def _cached_spheres(body: _Body):
@@ -528,8 +586,8 @@ def _cached_spheres(body: _Body):
 
 def _world_arrays(obstacles, pad: float, ignored: np.ndarray):
     """Bounding shapes of the obstacles for the sphere layer: OBBs, capsules, halfspaces,
-    each grown by the padding, with culling spheres; `ignored` (bodies, obstacles) bool marks
-    body/obstacle pairs never checked."""
+    each grown by the padding, and culling spheres around them (fast.py: world); `ignored`
+    (bodies, obstacles) bool marks body/obstacle pairs never checked."""
     boxes, caps, halves = [], [], []
     order = {"box": [], "cap": [], "hs": []}
     for k, o in enumerate(obstacles):
@@ -564,10 +622,11 @@ def _world_arrays(obstacles, pad: float, ignored: np.ndarray):
     cap_br = np.linalg.norm(cap_b - cap_a, axis=1) / 2 + cap_r
     hs_n = np.array([h[0] for h in halves]).reshape(-1, 3)
     hs_d = np.array([h[1] for h in halves])
+    cull = np.concatenate([np.c_[box_c, box_br], np.c_[cap_c, cap_br],
+                           np.c_[np.zeros((len(hs_d), 3)), np.full(len(hs_d), np.inf)]]).reshape(-1, 4)
     columns = order["box"] + order["cap"] + order["hs"]
     skip = np.ascontiguousarray(ignored[:, columns].astype(np.uint8)).reshape(len(ignored), len(columns))
-    return (box_c, box_r, box_h, box_c.copy(), box_br, cap_a, cap_b, cap_r, cap_c, cap_br, hs_n, hs_d,
-            skip)
+    return box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d, cull, skip
 
 
 def _runs(pieces: np.ndarray, flags: np.ndarray):
@@ -616,3 +675,67 @@ def _bisection_order(n: int) -> np.ndarray:
             nxt += [(lo, mid), (mid, hi)]
         intervals = nxt
     return np.array(order)
+
+
+def _joints_below(parent: np.ndarray, joint: int, ancestor: int) -> list[int]:
+    """The joints from `joint` up to, not including, its ancestor `ancestor`."""
+    out, j = [], int(joint)
+    while j != ancestor and j > 0:
+        out.append(j)
+        j = int(parent[j])
+    return out
+
+
+def _axis_reach(chain, j: int, k: int, local: np.ndarray) -> float:
+    """A bound (m) on the distance from the point `local` of joint k's frame to revolute joint
+    j's axis (j = k or an ancestor of k, revolute joints between) in every configuration, or 0
+    when j does not carry it. In joint j's frame the axis passes through the origin; the
+    point sits at t + R v, t the translation of the placement of j's child c on the way to k,
+    |v| its distance to c's origin, at most |local| plus the placement translations below c
+    (rotations keep lengths): distance <= |t off the axis| + |v|."""
+    parent, placement, axis, _ = chain
+    path = [k]
+    while path[-1] != j:
+        if path[-1] == 0:
+            return 0.0
+        path.append(int(parent[path[-1]]))
+    a = axis[j]
+    if k == j:
+        return float(np.linalg.norm(local - (local @ a) * a))
+    child = path[-2]
+    reach = np.linalg.norm(local) + sum(np.linalg.norm(placement[m][:, 3]) for m in path[:-2])
+    t = placement[child][:, 3]
+    return float(np.linalg.norm(t - (t @ a) * a) + reach)
+
+
+def _pair_table(packed, p: int, joints: list[int], lower: np.ndarray, upper: np.ndarray,
+                lip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The clearance table (fast.pair_table) of checked pair p over `joints` ([j1, j2], j2 = 0:
+    one joint): grid rows (first node, spacing, nodes, cell half-width) per joint, and the
+    nodes. The spacing makes the worst loss within a cell (sum over the joints of half-width
+    times the largest Lipschitz bound, split evenly) TABLE_LOSS times the median clearance of
+    a coarse table, at least TABLE_MIN_LOSS, with at most TABLE_NODES nodes."""
+    used = [m for m in range(2) if joints[m] > 0]
+    lo, span = np.zeros(2), np.zeros(2)
+    for m in used:
+        lo[m], span[m] = lower[joints[m] - 1], upper[joints[m] - 1] - lower[joints[m] - 1]
+    lmax = lip.max(axis=0)
+
+    def build(spacing):
+        h, n, rho = np.ones(2), np.ones(2, dtype=np.int64), np.zeros(2)
+        for m in used:
+            if span[m] > 0:          # a locked joint keeps one node and no cell
+                h[m] = min(spacing[m], span[m])
+                n[m] = int(np.ceil(span[m] / h[m])) + 1
+                rho[m] = h[m] / 2 * (1 + 1e-9)
+        grid = np.stack([lo, h, n, rho], axis=1)
+        return grid, fast.pair_table(*packed, p, np.array(joints, dtype=np.int64), lo, h, n, rho,
+                                     lip, TABLE_CAP)
+
+    _, coarse = build(span / 15)
+    loss = max(TABLE_MIN_LOSS, TABLE_LOSS * float(np.median(coarse[:, 0])))
+    spacing = np.array([2 * loss / (len(used) * lmax[m]) if lmax[m] > 0 else span[m] for m in range(2)])
+    nodes = np.prod([np.ceil(span[m] / spacing[m]) + 1 for m in used if span[m] > 0])
+    if nodes > TABLE_NODES:
+        spacing *= (nodes / TABLE_NODES) ** (1 / len(used))
+    return build(spacing)

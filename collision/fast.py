@@ -2,25 +2,37 @@
 "certainly free" tests against bounded obstacle shapes, over many states at once.
 
 Arrays, all float64 unless said (J joints incl. the universe, L links, G groups, S spheres):
-  chain:   parent (J,) int, placement (J, 4, 4), axis (J, 3), prismatic (J,) bool;
-           joint j moves q[j - 1].
+  chain:   parent (J,) int, placement (J, 3, 4) rigid transform, axis (J, 3), prismatic (J,)
+           int; joint j moves q[j - 1].
   links:   joint (L,) int, local (L, 3) centre in the joint frame, radius (L,) of a sphere
            around the link's spheres; gfirst, glast (L,) int: its groups.
   groups:  local (G, 3), radius (G,): a sphere around a few neighbouring spheres of one
            link; first, last (G,) int: its spheres.
   spheres: local (S, 3) in the joint frame, radius (S,).
   sweep:   (G, J) bound on the distance from joint j's axis to any point of group g's
-           spheres (1 for prismatic joints).
+           spheres (1 for prismatic joints); l_sweep (L, J): its maxima over each link's
+           groups.
   world:   boxes: center (B, 3), rot (B, 3, 3), half (B, 3); capsules: a (C, 3), b (C, 3),
            radius (C,); halfspaces: normal (H, 3), offset (H,) (inside: n.x <= d);
-           each box and capsule also has a bounding sphere (center, radius) for culling;
-           skip (L, B + C + H) uint8: link l never checked against that obstacle.
+           cull (B + C + H, 4): a sphere (centre, radius; inf for halfspaces) around each;
+           skip (L, B + C + H) int: link l never checked against that obstacle.
   pairs:   (P, 3) int: link pairs checked for self collision and the deepest joint both hang
            from; motion of that joint and its ancestors moves the pair rigidly, so a pair's
            spheres are grown only by the motion of the joints deeper than c.
+  tables:  pair clearance tables (see `pair_table`): meta (P, 6) int (has a table, joint 1,
+           nodes 1, joint 2 (0: none), nodes 2, first node), grid (P, 6) (first node angle,
+           spacing and cell half-width of joint 1, the same of joint 2), nodes (N, 3).
 A state is "free" when every sphere, grown by its inflation, clears every obstacle
 and every checked pair; anything else is "uncertain" and goes to the exact layer.
 Tests descend link -> group -> sphere, and centres are computed only where a test needs them.
+Two shortcuts answer "free" for a whole link or pair before that descent, each proven where
+it is computed: pair clearance tables (`pair_table`) for pairs whose relative pose hangs on
+one or two joints, and, along an edge, gaps carried from state to state (`_run`).
+
+The kernels take the model packed into two arrays (`pack`: floats, ints with a header of
+offsets and shapes), since numba unboxes every array argument of a call from Python one by
+one (~0.08 us each); every state loop lives in the one function `_run`, since calls between
+numba functions that pass many arrays cost more than the tests themselves.
 """
 
 from __future__ import annotations
@@ -28,55 +40,115 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+# the packed model's fields, in order: (name, number of dimensions)
+FLOAT_FIELDS = (("placement", 3), ("axis", 2), ("l_local", 2), ("l_radius", 1), ("g_local", 2),
+                ("g_radius", 1), ("s_local", 2), ("s_radius", 1), ("box_c", 2), ("box_r", 3),
+                ("box_h", 2), ("cap_a", 2), ("cap_b", 2), ("cap_r", 1), ("hs_n", 2), ("hs_d", 1),
+                ("o_cull", 2), ("l_sweep", 2), ("t_grid", 2), ("t_nodes", 2))
+INT_FIELDS = (("parent", 1), ("prismatic", 1), ("l_joint", 1), ("l_gfirst", 1), ("l_glast", 1),
+              ("g_first", 1), ("g_last", 1), ("skip", 2), ("pairs", 2), ("t_meta", 2))
+
+_STATES, _PIECES = 0, 1
+
+
+def pack(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(floats, ints): the arrays named in FLOAT_FIELDS and INT_FIELDS, flattened in that
+    order; ints starts with a header of (offset, n0, n1, n2) per field."""
+    fields = [(name, ndim, np.float64) for name, ndim in FLOAT_FIELDS] + \
+             [(name, ndim, np.int64) for name, ndim in INT_FIELDS]
+    header = np.zeros((len(fields), 4), dtype=np.int64)
+    data = {np.float64: [], np.int64: []}
+    used = {np.float64: 0, np.int64: header.size}
+    for k, (name, ndim, dtype) in enumerate(fields):
+        a = np.ascontiguousarray(arrays[name], dtype=dtype)
+        if a.ndim != ndim:
+            raise ValueError(f"packed field {name} must have {ndim} dimensions, not {a.ndim}")
+        header[k] = (used[dtype], *a.shape, *(1,) * (3 - ndim))
+        data[dtype].append(a.ravel())
+        used[dtype] += a.size
+    floats = np.concatenate([np.zeros(0)] + data[np.float64])
+    ints = np.concatenate([header.ravel()] + data[np.int64])
+    return floats, ints
+
 
 @njit(cache=True, inline="always")
-def _compose(A, B, out):
-    """out = A @ B for 4x4 rigid transforms (hand-written: numba's @ goes through BLAS)."""
+def _f1(floats, ints, k):
+    o, n0 = ints[4 * k], ints[4 * k + 1]
+    return floats[o:o + n0]
+
+
+@njit(cache=True, inline="always")
+def _f2(floats, ints, k):
+    o, n0, n1 = ints[4 * k], ints[4 * k + 1], ints[4 * k + 2]
+    return floats[o:o + n0 * n1].reshape((n0, n1))
+
+
+@njit(cache=True, inline="always")
+def _f3(floats, ints, k):
+    o, n0, n1, n2 = ints[4 * k], ints[4 * k + 1], ints[4 * k + 2], ints[4 * k + 3]
+    return floats[o:o + n0 * n1 * n2].reshape((n0, n1, n2))
+
+
+@njit(cache=True, inline="always")
+def _i1(ints, k):
+    k += len(FLOAT_FIELDS)
+    o, n0 = ints[4 * k], ints[4 * k + 1]
+    return ints[o:o + n0]
+
+
+@njit(cache=True, inline="always")
+def _i2(ints, k):
+    k += len(FLOAT_FIELDS)
+    o, n0, n1 = ints[4 * k], ints[4 * k + 1], ints[4 * k + 2]
+    return ints[o:o + n0 * n1].reshape((n0, n1))
+
+
+@njit(cache=True, inline="always")
+def _unpack(f, i):
+    """Views of the packed model's fields, in the order of FLOAT_FIELDS then INT_FIELDS."""
+    return (_f3(f, i, 0), _f2(f, i, 1), _f2(f, i, 2), _f1(f, i, 3), _f2(f, i, 4), _f1(f, i, 5),
+            _f2(f, i, 6), _f1(f, i, 7), _f2(f, i, 8), _f3(f, i, 9), _f2(f, i, 10), _f2(f, i, 11),
+            _f2(f, i, 12), _f1(f, i, 13), _f2(f, i, 14), _f1(f, i, 15), _f2(f, i, 16),
+            _f2(f, i, 17), _f2(f, i, 18), _f2(f, i, 19),
+            _i1(i, 0), _i1(i, 1), _i1(i, 2), _i1(i, 3), _i1(i, 4), _i1(i, 5), _i1(i, 6),
+            _i2(i, 7), _i2(i, 8), _i2(i, 9))
+
+
+@njit(cache=True, inline="always")
+def _joint_transforms(q, parent, placement, axis, prismatic, out):
+    """out[j] (3, 4) = pose of joint j's frame in the world at q (out[0]: identity)."""
     for i in range(3):
-        for j in range(4):
-            out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
-        out[i, 3] += A[i, 3]
-    out[3, 0] = 0.0
-    out[3, 1] = 0.0
-    out[3, 2] = 0.0
-    out[3, 3] = 1.0
-
-
-@njit(cache=True, inline="always")
-def _joint_transforms(q, parent, placement, axis, prismatic, out, motion, tmp):
-    """out[j] = pose of joint j's frame in the world at q (out[0]: identity); motion and
-    tmp are (4, 4) scratch."""
-    for i in range(4):
         for k in range(4):
             out[0, i, k] = 1.0 if i == k else 0.0
-            motion[i, k] = 1.0 if i == k else 0.0
     for j in range(1, parent.shape[0]):
+        A, P, X = out[parent[j]], placement[j], out[j]
+        for i in range(3):       # X = A @ P
+            a0, a1, a2 = A[i, 0], A[i, 1], A[i, 2]
+            for k in range(4):
+                X[i, k] = a0 * P[0, k] + a1 * P[1, k] + a2 * P[2, k]
+            X[i, 3] += A[i, 3]
         x = q[j - 1]
         ax, ay, az = axis[j, 0], axis[j, 1], axis[j, 2]
         if prismatic[j]:
             for i in range(3):
-                for k in range(3):
-                    motion[i, k] = 1.0 if i == k else 0.0
-            motion[0, 3] = ax * x
-            motion[1, 3] = ay * x
-            motion[2, 3] = az * x
-        else:
+                X[i, 3] += (X[i, 0] * ax + X[i, 1] * ay + X[i, 2] * az) * x
+        elif ax == 0.0 and ay == 0.0:      # about +-z: mixes the first two columns
+            c, s = np.cos(x), np.sin(x) * az
+            for i in range(3):
+                x0, x1 = X[i, 0], X[i, 1]
+                X[i, 0] = c * x0 + s * x1
+                X[i, 1] = c * x1 - s * x0
+        else:                              # X[:, :3] = X[:, :3] @ R(axis, x), Rodrigues
             c, s = np.cos(x), np.sin(x)
             t = 1.0 - c
-            motion[0, 0] = c + ax * ax * t
-            motion[0, 1] = ax * ay * t - az * s
-            motion[0, 2] = ax * az * t + ay * s
-            motion[1, 0] = ay * ax * t + az * s
-            motion[1, 1] = c + ay * ay * t
-            motion[1, 2] = ay * az * t - ax * s
-            motion[2, 0] = az * ax * t - ay * s
-            motion[2, 1] = az * ay * t + ax * s
-            motion[2, 2] = c + az * az * t
-            motion[0, 3] = 0.0
-            motion[1, 3] = 0.0
-            motion[2, 3] = 0.0
-        _compose(out[parent[j]], placement[j], tmp)
-        _compose(tmp, motion, out[j])
+            r00, r01, r02 = c + ax * ax * t, ax * ay * t - az * s, ax * az * t + ay * s
+            r10, r11, r12 = ay * ax * t + az * s, c + ay * ay * t, ay * az * t - ax * s
+            r20, r21, r22 = az * ax * t - ay * s, az * ay * t + ax * s, c + az * az * t
+            for i in range(3):
+                x0, x1, x2 = X[i, 0], X[i, 1], X[i, 2]
+                X[i, 0] = x0 * r00 + x1 * r10 + x2 * r20
+                X[i, 1] = x0 * r01 + x1 * r11 + x2 * r21
+                X[i, 2] = x0 * r02 + x1 * r12 + x2 * r22
 
 
 @njit(cache=True, inline="always")
@@ -110,30 +182,17 @@ def _dist(a, b):
 
 
 @njit(cache=True, inline="always")
+def _apart(a, b, r):
+    """|a - b| > r, for r >= 0 (no square root)."""
+    d0, d1, d2 = a[0] - b[0], a[1] - b[1], a[2] - b[2]
+    return d0 * d0 + d1 * d1 + d2 * d2 > r * r
+
+
+@njit(cache=True, inline="always")
 def _place(T, j, local, out):
     x, y, z = local[0], local[1], local[2]
     for k in range(3):
         out[k] = T[j, k, 0] * x + T[j, k, 1] * y + T[j, k, 2] * z + T[j, k, 3]
-
-
-@njit(cache=True, inline="always")
-def _place_groups(l, T, l_joint, l_gfirst, l_glast, g_local, gcenters, placed):
-    """World centres of link l's groups, once per state (placed[l] marks them)."""
-    if placed[l]:
-        return
-    placed[l] = 1
-    for g in range(l_gfirst[l], l_glast[l]):
-        _place(T, l_joint[l], g_local[g], gcenters[g])
-
-
-@njit(cache=True, inline="always")
-def _place_spheres(l, g, T, l_joint, g_first, g_last, s_local, centers, gplaced):
-    """World centres of group g's spheres (g a group of link l), once per state."""
-    if gplaced[g]:
-        return
-    gplaced[g] = 1
-    for s in range(g_first[g], g_last[g]):
-        _place(T, l_joint[l], s_local[s], centers[s])
 
 
 @njit(cache=True, inline="always")
@@ -150,124 +209,328 @@ def _obstacle_gap(p, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs
     return p[0] * n[0] + p[1] * n[1] + p[2] * n[2] - hs_d[k]
 
 
-@njit(cache=True)
-def _state_check(T, w, g_below, l_below, l_joint, l_local, l_radius, l_gfirst, l_glast,
-                 g_local, g_radius, g_first, g_last, s_local, s_radius, box_c, box_r, box_h,
-                 box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs,
-                 lcenters, gcenters, centers, placed, gplaced, flags, all_failures):
-    """True if the state with joint transforms T is certainly free with every sphere grown
-    by w * g_below[g, c], g its group (the farthest the group moves within a piece through
-    joints deeper than c; c = 0 against the world), links likewise by w * l_below[l, c]. With all_failures, marks every
-    link (flags[l]) that may touch the world and every pair (flags[L + p]) that may touch,
-    instead of stopping at the first.
+@njit(cache=True, inline="always")
+def _table_clearance(q, meta, grid, nodes):
+    """Lower bound from a pair's clearance table (`pair_table`) on the clearance of the
+    pair's spheres at q; -inf when q is outside the table's range."""
+    j1, n1, j2, n2 = meta[1], meta[2], meta[3], meta[4]
+    i1 = min(max(int(np.floor((q[j1 - 1] - grid[0]) / grid[1] + 0.5)), 0), n1 - 1)
+    d1 = abs(q[j1 - 1] - (grid[0] + i1 * grid[1]))
+    if not d1 <= grid[2]:
+        return -np.inf
+    i2, d2 = 0, 0.0
+    if j2 > 0:
+        i2 = min(max(int(np.floor((q[j2 - 1] - grid[3]) / grid[4] + 0.5)), 0), n2 - 1)
+        d2 = abs(q[j2 - 1] - (grid[3] + i2 * grid[4]))
+        if not d2 <= grid[5]:
+            return -np.inf
+    k = meta[5] + i1 * n2 + i2
+    return nodes[k, 0] - d1 * nodes[k, 1] - d2 * nodes[k, 2]
 
-    One function on purpose: numba passes every array argument field by field, so helper
-    calls with many arrays in these loops cost more than the tests themselves."""
-    L = l_joint.shape[0]
+
+@njit(cache=True, inline="always")
+def _group_growth(g, dq, sweep, g_below):
+    """g_below[g, c]: a bound on how far any point of group g moves per unit of edge
+    parameter through the joints deeper than c (column 0: every joint), dq = |qb - qa|."""
+    acc = 0.0
+    for j in range(sweep.shape[1] - 1, 0, -1):
+        g_below[g, j] = acc
+        acc += dq[j - 1] * sweep[g, j]
+    g_below[g, 0] = acc
+
+
+@njit(cache=True)
+def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, out, flags):
+    """The sphere test over many states, with failure flags (L + P,) per failing state:
+    links that may touch the world, pairs that may touch.
+
+    mode _STATES: the states Q (N, dof), spheres not grown; flags[i] for state i.
+    mode _PIECES: pieces (s, w) of the straight motion qa -> qb, popped from the stack
+    (stack_s, stack_w, top entries): the state at edge parameter s with every sphere grown
+    by w * g_below[g, c], g its group (the farthest the group moves within the piece through
+    joints deeper than c; c = 0 against the world), links likewise by w * l_below[l, c]. A
+    piece the spheres cannot clear is halved while its largest joint step 2 w max|dq| is
+    above min_step (rad) and the stack has room, else written to out (rows s, w) with its
+    flags; out and flags grow when full. Returns (count, out, flags).
+
+    Per state: a pass that stops at the first failure, then, when flags are needed, a pass
+    that marks every failure.
+
+    Along an edge, a link (or pair) found clear at s with a gap gamma between its bounding
+    sphere and the world (or between the pair's bounding spheres, or the pair's table
+    bound) stays clear over every piece (s', w') with |s' - s| + w' < gamma / rate, rate =
+    l_below[l, 0] (l_below[a, c] + l_below[b, c] for a pair): from s to any point of that
+    piece its points move by less than gamma (l_below bounds the motion of any point of the
+    link per unit of edge parameter, in every configuration). Such links and pairs are not
+    tested again, and a state none of whose links and pairs needs a test is free without
+    kinematics.
+    """
+    (placement, axis, l_local, l_radius, g_local, g_radius, s_local, s_radius, box_c, box_r,
+     box_h, cap_a, cap_b, cap_r, hs_n, hs_d, o_cull, l_sweep, t_grid, t_nodes, parent, prismatic,
+     l_joint, l_gfirst, l_glast, g_first, g_last, skip, pairs, t_meta) = _unpack(floats, ints)
+    J, L, G, S, P = parent.shape[0], l_joint.shape[0], g_first.shape[0], s_local.shape[0], pairs.shape[0]
     B, C = box_c.shape[0], cap_a.shape[0]
     O = B + C + hs_n.shape[0]
+    coherent = mode == _PIECES
+    # growth per unit of edge parameter: l_below as g_below (_group_growth) with the links'
+    # sweep bounds, g_below computed for a group when a test first needs it (gready)
+    g_below, l_below = np.zeros((G, J)), np.zeros((L, J))
+    gready = np.full(G, not coherent)
+    dq = np.abs(qb - qa)
+    max_dq = dq.max() if coherent else 0.0
+    if coherent:
+        for l in range(L):
+            _group_growth(l, dq, l_sweep, l_below)
+    # where each link (then each pair) was last found clear, and how far that holds
+    # (|s - since| + w < reach)
+    since, reach = np.zeros(L + P), np.full(L + P, -1.0)
+    rate, held = np.empty(L + P), np.zeros(L + P, dtype=np.bool_)
     for l in range(L):
-        _place(T, l_joint[l], l_local[l], lcenters[l])
-    placed[:] = 0
-    gplaced[:] = 0
-    free = True
-    for l in range(L):
-        if all_failures:
-            flags[l] = 0
-        lc = lcenters[l]
-        lr = l_radius[l] + w * l_below[l, 0]
-        touch = False
-        for o in range(O):
-            if skip[l, o]:
-                continue
-            if o < B and _dist(lc, box_bc[o]) > lr + box_br[o]:
-                continue
-            if B <= o < B + C and _dist(lc, cap_bc[o - B]) > lr + cap_br[o - B]:
-                continue
-            if _obstacle_gap(lc, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d) > lr:
-                continue
-            _place_groups(l, T, l_joint, l_gfirst, l_glast, g_local, gcenters, placed)
-            for g in range(l_gfirst[l], l_glast[l]):
-                if _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r,
-                                 hs_n, hs_d) > g_radius[g] + w * g_below[g, 0]:
-                    continue
-                _place_spheres(l, g, T, l_joint, g_first, g_last, s_local, centers, gplaced)
-                for s in range(g_first[g], g_last[g]):
-                    if _obstacle_gap(centers[s], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
-                                     cap_r, hs_n, hs_d) <= s_radius[s] + w * g_below[g, 0]:
-                        touch = True
-                        break
-                if touch:
-                    break
-            if touch:
+        rate[l] = l_below[l, 0]
+    for p in range(P):
+        rate[L + p] = l_below[pairs[p, 0], pairs[p, 2]] + l_below[pairs[p, 1], pairs[p, 2]]
+    T = np.empty((J, 3, 4))
+    lcenters, gcenters, centers = np.empty((L, 3)), np.empty((G, 3)), np.empty((S, 3))
+    # centres computed at the current state: groups of link l (lstamp[l]), spheres of group g
+    lstamp, gstamp = np.zeros(L, dtype=np.int64), np.zeros(G, dtype=np.int64)
+    qbuf = np.empty(qa.shape[0])
+    count, state, s_par = 0, 0, 0.0
+    while True:
+        if mode == _STATES:
+            if state == Q.shape[0]:
                 break
-        if touch:
-            if not all_failures:
-                return False
-            free = False
-            flags[l] = 1
-    for p in range(pairs.shape[0]):
-        la, lb, c = pairs[p, 0], pairs[p, 1], pairs[p, 2]
-        if all_failures:
-            flags[L + p] = 0
-        reach_b = l_radius[lb] + w * l_below[lb, c]
-        if _dist(lcenters[la], lcenters[lb]) > l_radius[la] + w * l_below[la, c] + reach_b:
+            q, w, row = Q[state], 0.0, flags[state]
+            split = False
+        else:
+            if top == 0:
+                break
+            top -= 1
+            s_par, w = stack_s[top], stack_w[top]
+            if count == out.shape[0]:
+                bigger = np.empty((2 * count, 2))
+                bigger[:count] = out
+                out = bigger
+                more = np.zeros((2 * count, flags.shape[1]), dtype=np.uint8)
+                more[:count] = flags[:count]
+                flags = more
+            row = flags[count]
+            split = 2 * w * max_dq > min_step and top + 2 <= stack_s.shape[0]
+            q = qbuf
+        state += 1
+        row[:] = 0
+        needed = False
+        for k in range(L + P):
+            held[k] = abs(s_par - since[k]) + w < reach[k]
+            needed |= not held[k]
+        if not needed:
             continue
-        _place_groups(la, T, l_joint, l_gfirst, l_glast, g_local, gcenters, placed)
-        _place_groups(lb, T, l_joint, l_gfirst, l_glast, g_local, gcenters, placed)
-        touch = False
-        for ga in range(l_gfirst[la], l_glast[la]):
-            rga = g_radius[ga] + w * g_below[ga, c]
-            if _dist(gcenters[ga], lcenters[lb]) > rga + reach_b:
-                continue
-            for gb in range(l_gfirst[lb], l_glast[lb]):
-                rgb = g_radius[gb] + w * g_below[gb, c]
-                if _dist(gcenters[ga], gcenters[gb]) > rga + rgb:
+        if mode == _PIECES:
+            for k in range(qbuf.shape[0]):
+                qbuf[k] = qa[k] + s_par * (qb[k] - qa[k])
+        _joint_transforms(q, parent, placement, axis, prismatic, T)
+        for l in range(L):
+            _place(T, l_joint[l], l_local[l], lcenters[l])
+        free = True
+        for attempt in range(2):
+            all_failures = attempt == 1
+            free = True
+            for l in range(L):
+                if held[l]:
                     continue
-                _place_spheres(la, ga, T, l_joint, g_first, g_last, s_local, centers, gplaced)
-                _place_spheres(lb, gb, T, l_joint, g_first, g_last, s_local, centers, gplaced)
-                grow = w * (g_below[ga, c] + g_below[gb, c])
-                for sa in range(g_first[ga], g_last[ga]):
-                    if _dist(centers[sa], gcenters[gb]) > s_radius[sa] + w * g_below[ga, c] + rgb:
+                lc = lcenters[l]
+                lr = l_radius[l] + w * l_below[l, 0]
+                gap = np.inf                    # from the link's bounding sphere to the world
+                touch = False
+                for o in range(O):
+                    if skip[l, o]:
                         continue
-                    for sb in range(g_first[gb], g_last[gb]):
-                        if _dist(centers[sa], centers[sb]) <= s_radius[sa] + s_radius[sb] + grow:
-                            touch = True
+                    if _apart(lc, o_cull[o], lr + o_cull[o, 3]):
+                        if coherent:
+                            gap = min(gap, _dist(lc, o_cull[o]) - o_cull[o, 3] - l_radius[l])
+                        continue
+                    d = _obstacle_gap(lc, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d)
+                    gap = min(gap, d - l_radius[l])
+                    if d > lr:
+                        continue
+                    if lstamp[l] != state:
+                        lstamp[l] = state
+                        for g in range(l_gfirst[l], l_glast[l]):
+                            _place(T, l_joint[l], g_local[g], gcenters[g])
+                    for g in range(l_gfirst[l], l_glast[l]):
+                        if not gready[g]:
+                            _group_growth(g, dq, sweep, g_below)
+                            gready[g] = True
+                        grow = w * g_below[g, 0]
+                        if _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
+                                         cap_r, hs_n, hs_d) > g_radius[g] + grow:
+                            continue
+                        if gstamp[g] != state:
+                            gstamp[g] = state
+                            for s in range(g_first[g], g_last[g]):
+                                _place(T, l_joint[l], s_local[s], centers[s])
+                        for s in range(g_first[g], g_last[g]):
+                            if _obstacle_gap(centers[s], o, B, C, box_c, box_r, box_h, cap_a,
+                                             cap_b, cap_r, hs_n, hs_d) <= s_radius[s] + grow:
+                                touch = True
+                                break
+                        if touch:
                             break
                     if touch:
                         break
                 if touch:
-                    break
-            if touch:
+                    free = False
+                    if not all_failures:
+                        break
+                    row[l] = 1
+                elif coherent:
+                    since[l], reach[l] = s_par, _reach(gap, rate[l])
+            if free or all_failures:
+                for p in range(P):
+                    if held[L + p]:
+                        continue
+                    la, lb, c = pairs[p, 0], pairs[p, 1], pairs[p, 2]
+                    grow_a, grow_b = w * l_below[la, c], w * l_below[lb, c]
+                    reach_b = l_radius[lb] + grow_b
+                    if _apart(lcenters[la], lcenters[lb], l_radius[la] + grow_a + reach_b):
+                        if coherent:
+                            since[L + p] = s_par
+                            reach[L + p] = _reach(_dist(lcenters[la], lcenters[lb]) - l_radius[la]
+                                                  - l_radius[lb], rate[L + p])
+                        continue
+                    if t_meta[p, 0]:
+                        bound = _table_clearance(q, t_meta[p], t_grid[p], t_nodes)
+                        if bound > grow_a + grow_b:
+                            if coherent:
+                                since[L + p], reach[L + p] = s_par, _reach(bound, rate[L + p])
+                            continue
+                    for l in (la, lb):
+                        if lstamp[l] != state:
+                            lstamp[l] = state
+                            for g in range(l_gfirst[l], l_glast[l]):
+                                _place(T, l_joint[l], g_local[g], gcenters[g])
+                    touch = False
+                    for ga in range(l_gfirst[la], l_glast[la]):
+                        if not gready[ga]:
+                            _group_growth(ga, dq, sweep, g_below)
+                            gready[ga] = True
+                        wa = w * g_below[ga, c]
+                        rga = g_radius[ga] + wa
+                        if _apart(gcenters[ga], lcenters[lb], rga + reach_b):
+                            continue
+                        for gb in range(l_gfirst[lb], l_glast[lb]):
+                            if not gready[gb]:
+                                _group_growth(gb, dq, sweep, g_below)
+                                gready[gb] = True
+                            wb = w * g_below[gb, c]
+                            rgb = g_radius[gb] + wb
+                            if _apart(gcenters[ga], gcenters[gb], rga + rgb):
+                                continue
+                            if gstamp[ga] != state:
+                                gstamp[ga] = state
+                                for s in range(g_first[ga], g_last[ga]):
+                                    _place(T, l_joint[la], s_local[s], centers[s])
+                            if gstamp[gb] != state:
+                                gstamp[gb] = state
+                                for s in range(g_first[gb], g_last[gb]):
+                                    _place(T, l_joint[lb], s_local[s], centers[s])
+                            for sa in range(g_first[ga], g_last[ga]):
+                                ra = s_radius[sa] + wa
+                                if _apart(centers[sa], gcenters[gb], ra + rgb):
+                                    continue
+                                for sb in range(g_first[gb], g_last[gb]):
+                                    if not _apart(centers[sa], centers[sb], ra + s_radius[sb] + wb):
+                                        touch = True
+                                        break
+                                if touch:
+                                    break
+                            if touch:
+                                break
+                        if touch:
+                            break
+                    if touch:
+                        free = False
+                        if not all_failures:
+                            break
+                        row[L + p] = 1
+            if free or split:
                 break
-        if touch:
-            if not all_failures:
-                return False
-            free = False
-            flags[L + p] = 1
-    return free
+        if free or mode == _STATES:
+            continue
+        if split:
+            stack_s[top], stack_w[top] = s_par + w / 2, w / 2
+            stack_s[top + 1], stack_w[top + 1] = s_par - w / 2, w / 2
+            top += 2
+            continue
+        out[count, 0] = s_par
+        out[count, 1] = w
+        count += 1
+    return count, out, flags
+
+
+@njit(cache=True, inline="always")
+def _reach(gap, rate):
+    """How far (edge parameter) a gap (m) holds when points move at most `rate` m per unit."""
+    if not gap > 0:
+        return -1.0
+    return gap / rate if rate > 0 else np.inf
 
 
 @njit(cache=True)
-def _growth(qa, qb, sweep, l_gfirst, l_glast):
-    """Displacement bounds per unit of edge parameter of qa -> qb: g_below[g, c] for group g
-    through the joints deeper than c (column 0: every joint), and l_below, their maxima per
-    link."""
-    G, J = sweep.shape
-    L = l_gfirst.shape[0]
-    g_below = np.zeros((G, J))
-    for g in range(G):
-        acc = 0.0
-        for j in range(J - 1, 0, -1):
-            g_below[g, j] = acc
-            acc += abs(qb[j - 1] - qa[j - 1]) * sweep[g, j]
-        g_below[g, 0] = acc
-    l_below = np.zeros((L, J))
-    for l in range(L):
-        for g in range(l_gfirst[l], l_glast[l]):
-            for c in range(J):
-                l_below[l, c] = max(l_below[l, c], g_below[g, c])
-    return g_below, l_below
+def states_flags(Q, floats, ints, flags):
+    """flags[i] (L + P,) for each state Q[i] (N, dof): links that may touch the world, pairs
+    that may touch (all zero: certainly free). Spheres are not grown."""
+    none = np.empty(0)
+    _run(_STATES, Q, none, none, none, none, 0, 0.0, np.zeros((0, 0)), floats, ints,
+         np.empty((0, 2)), flags)
+
+
+@njit(cache=True)
+def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_flags):
+    """The sphere pass over the straight motion qa -> qb, in one call.
+
+    The edge is cut into n + 1 pieces centred at s = k / n (edge parameter, 0 at qa) of
+    half-width 1 / (2 n), n the fewest making every joint step at most `resolution`. A piece
+    is free if the state at its centre is free with every sphere grown by the farthest its
+    points can move within the piece (sum over joints of the step times the sphere's sweep
+    bound), links and pairs still clear by the gaps found at earlier pieces aside (`_run`).
+    Writes the pieces it cannot clear to out (rows s, w) with their failure flags
+    and returns how many (0: the edge is free); -1 when an end is outside the limits and
+    -2 when out has fewer than n + 1 rows.
+    """
+    max_dq = 0.0
+    for k in range(qa.shape[0]):
+        if not (lower[k] <= qa[k] <= upper[k] and lower[k] <= qb[k] <= upper[k]):
+            return -1
+        max_dq = max(max_dq, abs(qb[k] - qa[k]))
+    n = max(int(np.ceil(max_dq / resolution)), 1)
+    if n + 1 > out.shape[0]:
+        return -2
+    stack_s, stack_w = np.empty(n + 1), np.empty(n + 1)
+    for i in range(n + 1):
+        stack_s[n - i] = i / n
+        stack_w[n - i] = 0.5 / n
+    count, _, _ = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n + 1, np.inf,
+                       sweep, floats, ints, out, out_flags)
+    return count
+
+
+@njit(cache=True)
+def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, floats, ints):
+    """Certify the pieces (piece_s, piece_w) of the straight motion qa -> qb with the sphere
+    model, as edge_check does, halving the pieces it cannot clear until their largest joint
+    step 2 w max|dq| is below min_step (rad); returns those as (s, w) rows for the exact
+    layer, with their failure flags.
+    """
+    n = piece_s.shape[0]
+    stack_s, stack_w = np.empty(n + 4096), np.empty(n + 4096)
+    for i in range(n):
+        stack_s[n - 1 - i] = piece_s[i]
+        stack_w[n - 1 - i] = piece_w[i]
+    links, pairs = _i1(ints, 2).shape[0], _i2(ints, 8).shape[0]
+    count, out, flags = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n, min_step,
+                             sweep, floats, ints, np.empty((256, 2)),
+                             np.zeros((256, links + pairs), dtype=np.uint8))
+    return out[:count], flags[:count]
 
 
 @njit(cache=True)
@@ -282,8 +545,8 @@ def link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_r
     moves link l. Tighter than the sweep bounds near the start state of the bound.
     """
     J, L = parent.shape[0], l_joint.shape[0]
-    T, motion, tmp = np.empty((J, 4, 4)), np.empty((4, 4)), np.empty((4, 4))
-    _joint_transforms(q, parent, placement, axis, prismatic, T, motion, tmp)
+    T = np.empty((J, 3, 4))
+    _joint_transforms(q, parent, placement, axis, prismatic, T)
     center = np.empty(3)
     out = np.zeros((L, J))
     for l in range(L):
@@ -309,142 +572,91 @@ def link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_r
 
 
 @njit(cache=True)
-def states_flags(Q, parent, placement, axis, prismatic, l_joint, l_local, l_radius, l_gfirst,
-                 l_glast, g_local, g_radius, g_first, g_last, s_local, s_radius, box_c,
-                 box_r, box_h, box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d,
-                 skip, pairs, flags):
-    """flags[i] (L + P,) for each state Q[i]: links that may touch the world, pairs that may
-    touch (all zero: certainly free). Spheres are not grown."""
-    J, L, G, S = parent.shape[0], l_joint.shape[0], g_first.shape[0], s_local.shape[0]
-    T, motion, tmp = np.empty((J, 4, 4)), np.empty((4, 4)), np.empty((4, 4))
-    lcenters, gcenters, centers = np.empty((L, 3)), np.empty((G, 3)), np.empty((S, 3))
-    placed, gplaced = np.zeros(L, dtype=np.uint8), np.zeros(G, dtype=np.uint8)
-    g_below, l_below = np.zeros((G, J)), np.zeros((L, J))
+def pair_table(floats, ints, p, joints, lo, h, n, rho, lip, cap):
+    """The clearance table of checked pair p (links a, b; see `_run`): nodes (n[0] * n[1], 3),
+    row i1 * n[1] + i2 for the node x with joints[m] at lo[m] + i_m h[m] (joints[1] = 0: one
+    joint, n[1] = 1), the other joints anywhere (they move the pair rigidly): (D, L1, L2).
+
+    Claim: for every q with |q_jm - x_jm| <= rho[m] (m = 1, 2),
+    dist(q) >= D - |q_j1 - x_j1| L1 - |q_j2 - x_j2| L2, where dist(q) = min over sphere pairs
+    (sa of a, sb of b) of |ca - cb| - ra - rb, the clearance the sphere test sees.
+
+    Proof. lip[s, m] bounds the distance from sphere s's centre to joint m's axis in every
+    configuration (0 when joint m does not move s); the pair's relative pose depends only on
+    the two joints. Turning joint m by dx moves a point at distance r from its axis by at
+    most r |dx| relative to everything that joint does not carry, so along the path from x to
+    q the centre difference of pair (sa, sb) changes by at most sum_m |q_jm - x_jm| L_m(sa, sb),
+    L_m = lip[sa, m] + lip[sb, m], and so does its clearance d_sasb. With D = min(cap, min
+    over pairs of d_sasb(x)) and L_m the maximum of L_m(sa, sb) over the "active" pairs, those
+    with d_sasb(x) - sum_m rho[m] L_m(sa, sb) <= D: an inactive pair keeps
+    d_sasb(q) > D >= D - ... within the cell; an active one keeps
+    d_sasb(q) >= d_sasb(x) - sum_m |q_jm - x_jm| L_m >= D - sum_m |q_jm - x_jm| L_m.
+    Group spheres (which contain their spheres) only skip work: a group pair's clearance
+    bounds its sphere pairs' from below, and the group maxima of lip bound theirs. D is
+    lowered by 1e-9 m for rounding.
+    """
+    (placement, axis, l_local, l_radius, g_local, g_radius, s_local, s_radius, box_c, box_r,
+     box_h, cap_a, cap_b, cap_r, hs_n, hs_d, o_cull, l_sweep, t_grid, t_nodes, parent, prismatic,
+     l_joint, l_gfirst, l_glast, g_first, g_last, skip, pairs, t_meta) = _unpack(floats, ints)
+    la, lb = pairs[p, 0], pairs[p, 1]
+    J, G, S = parent.shape[0], g_first.shape[0], s_local.shape[0]
+    T = np.empty((J, 3, 4))
+    centers, gcenters = np.empty((S, 3)), np.empty((G, 3))
+    glip = np.zeros((G, 2))
+    for l in (la, lb):
+        for g in range(l_gfirst[l], l_glast[l]):
+            for s in range(g_first[g], g_last[g]):
+                glip[g, 0] = max(glip[g, 0], lip[s, 0])
+                glip[g, 1] = max(glip[g, 1], lip[s, 1])
+    q = np.zeros(J - 1)
+    out = np.empty((n[0] * n[1], 3))
+    for i1 in range(n[0]):
+        for i2 in range(n[1]):
+            q[joints[0] - 1] = lo[0] + i1 * h[0]
+            if joints[1] > 0:
+                q[joints[1] - 1] = lo[1] + i2 * h[1]
+            _joint_transforms(q, parent, placement, axis, prismatic, T)
+            for l in (la, lb):
+                for g in range(l_gfirst[l], l_glast[l]):
+                    _place(T, l_joint[l], g_local[g], gcenters[g])
+                    for s in range(g_first[g], g_last[g]):
+                        _place(T, l_joint[l], s_local[s], centers[s])
+            best = cap
+            for ga in range(l_gfirst[la], l_glast[la]):
+                for gb in range(l_gfirst[lb], l_glast[lb]):
+                    if _dist(gcenters[ga], gcenters[gb]) - g_radius[ga] - g_radius[gb] >= best:
+                        continue
+                    for sa in range(g_first[ga], g_last[ga]):
+                        for sb in range(g_first[gb], g_last[gb]):
+                            best = min(best, _dist(centers[sa], centers[sb]) - s_radius[sa] - s_radius[sb])
+            best -= 1e-9
+            L1, L2 = 0.0, 0.0
+            for ga in range(l_gfirst[la], l_glast[la]):
+                for gb in range(l_gfirst[lb], l_glast[lb]):
+                    slack = rho[0] * (glip[ga, 0] + glip[gb, 0]) + rho[1] * (glip[ga, 1] + glip[gb, 1])
+                    if _dist(gcenters[ga], gcenters[gb]) - g_radius[ga] - g_radius[gb] - slack > best:
+                        continue
+                    for sa in range(g_first[ga], g_last[ga]):
+                        for sb in range(g_first[gb], g_last[gb]):
+                            m1, m2 = lip[sa, 0] + lip[sb, 0], lip[sa, 1] + lip[sb, 1]
+                            d = _dist(centers[sa], centers[sb]) - s_radius[sa] - s_radius[sb]
+                            if d - rho[0] * m1 - rho[1] * m2 <= best:
+                                L1, L2 = max(L1, m1), max(L2, m2)
+            k = i1 * n[1] + i2
+            out[k, 0], out[k, 1], out[k, 2] = best, L1, L2
+    return out
+
+
+@njit(cache=True)
+def table_bounds(Q, floats, ints):
+    """(N, P): each checked pair's table bound (`pair_table`) on the clearance of its spheres
+    at each state Q[i] (N, dof); -inf for pairs without a table and states outside it."""
+    (placement, axis, l_local, l_radius, g_local, g_radius, s_local, s_radius, box_c, box_r,
+     box_h, cap_a, cap_b, cap_r, hs_n, hs_d, o_cull, l_sweep, t_grid, t_nodes, parent, prismatic,
+     l_joint, l_gfirst, l_glast, g_first, g_last, skip, pairs, t_meta) = _unpack(floats, ints)
+    out = np.full((Q.shape[0], pairs.shape[0]), -np.inf)
     for i in range(Q.shape[0]):
-        _joint_transforms(Q[i], parent, placement, axis, prismatic, T, motion, tmp)
-        flags[i, :] = 0
-        if not _state_check(T, 0.0, g_below, l_below, l_joint, l_local, l_radius,
-                            l_gfirst, l_glast, g_local, g_radius, g_first, g_last, s_local,
-                            s_radius, box_c, box_r, box_h, box_bc, box_br, cap_a, cap_b, cap_r,
-                            cap_bc, cap_br, hs_n, hs_d, skip, pairs, lcenters, gcenters, centers,
-                            placed, gplaced, flags[i], False):
-            _state_check(T, 0.0, g_below, l_below, l_joint, l_local, l_radius,
-                         l_gfirst, l_glast, g_local, g_radius, g_first, g_last, s_local,
-                         s_radius, box_c, box_r, box_h, box_bc, box_br, cap_a, cap_b, cap_r,
-                         cap_bc, cap_br, hs_n, hs_d, skip, pairs, lcenters, gcenters, centers,
-                         placed, gplaced, flags[i], True)
-
-
-@njit(cache=True)
-def edge_check(qa, qb, lower, upper, resolution, sweep, parent, placement, axis, prismatic,
-               l_joint, l_local, l_radius, l_gfirst, l_glast, g_local, g_radius, g_first, g_last,
-               s_local, s_radius, box_c, box_r, box_h, box_bc, box_br, cap_a, cap_b,
-               cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs, out, out_flags):
-    """The sphere pass over the straight motion qa -> qb, in one call.
-
-    The edge is cut into n + 1 pieces centred at s = k / n (edge parameter, 0 at qa) of
-    half-width 1 / (2 n), n the fewest making every joint step at most `resolution`. A piece
-    is free if the state at its centre is free with every sphere grown by the farthest its
-    points can move within the piece (sum over joints of the step times the sphere's sweep
-    bound). Writes the pieces it cannot clear to out (rows s, w) with their failure flags
-    and returns how many (0: the edge is free); -1 when an end is outside the limits and
-    -2 when out has fewer than n + 1 rows.
-    """
-    max_dq = 0.0
-    for k in range(qa.shape[0]):
-        if qa[k] < lower[k] or qa[k] > upper[k] or qb[k] < lower[k] or qb[k] > upper[k]:
-            return -1
-        max_dq = max(max_dq, abs(qb[k] - qa[k]))
-    n = max(int(np.ceil(max_dq / resolution)), 1)
-    if n + 1 > out.shape[0]:
-        return -2
-    J, L, G, S = parent.shape[0], l_joint.shape[0], g_first.shape[0], s_local.shape[0]
-    g_below, l_below = _growth(qa, qb, sweep, l_gfirst, l_glast)
-    T, motion, tmp = np.empty((J, 4, 4)), np.empty((4, 4)), np.empty((4, 4))
-    lcenters, gcenters, centers = np.empty((L, 3)), np.empty((G, 3)), np.empty((S, 3))
-    placed, gplaced = np.zeros(L, dtype=np.uint8), np.zeros(G, dtype=np.uint8)
-    q = np.empty(qa.shape[0])
-    w = 0.5 / n
-    count = 0
-    for i in range(n + 1):
-        s_par = i / n
-        for k in range(q.shape[0]):
-            q[k] = qa[k] + s_par * (qb[k] - qa[k])
-        _joint_transforms(q, parent, placement, axis, prismatic, T, motion, tmp)
-        if _state_check(T, w, g_below, l_below, l_joint, l_local, l_radius, l_gfirst,
-                        l_glast, g_local, g_radius, g_first, g_last, s_local, s_radius, box_c,
-                        box_r, box_h, box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n,
-                        hs_d, skip, pairs, lcenters, gcenters, centers, placed, gplaced,
-                        out_flags[count], False):
-            continue
-        out[count, 0] = s_par
-        out[count, 1] = w
-        _state_check(T, w, g_below, l_below, l_joint, l_local, l_radius, l_gfirst,
-                     l_glast, g_local, g_radius, g_first, g_last, s_local, s_radius, box_c,
-                     box_r, box_h, box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n,
-                     hs_d, skip, pairs, lcenters, gcenters, centers, placed, gplaced,
-                     out_flags[count], True)
-        count += 1
-    return count
-
-
-@njit(cache=True)
-def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, parent, placement, axis,
-                   prismatic, l_joint, l_local, l_radius, l_gfirst, l_glast, g_local, g_radius,
-                   g_first, g_last, s_local, s_radius, box_c, box_r, box_h, box_bc,
-                   box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n, hs_d, skip, pairs):
-    """Certify the pieces (piece_s, piece_w) of the straight motion qa -> qb with the sphere
-    model, as edge_check does, halving the pieces it cannot clear until their largest joint
-    step 2 w max|dq| is below min_step (rad); returns those as (s, w) rows for the exact
-    layer, with their failure flags.
-    """
-    J, L, G, S = parent.shape[0], l_joint.shape[0], g_first.shape[0], s_local.shape[0]
-    g_below, l_below = _growth(qa, qb, sweep, l_gfirst, l_glast)
-    T, motion, tmp = np.empty((J, 4, 4)), np.empty((4, 4)), np.empty((4, 4))
-    lcenters, gcenters, centers = np.empty((L, 3)), np.empty((G, 3)), np.empty((S, 3))
-    placed, gplaced = np.zeros(L, dtype=np.uint8), np.zeros(G, dtype=np.uint8)
-    q = np.empty(qa.shape[0])
-    stack_s = np.empty(piece_s.shape[0] + 4096)
-    stack_w = np.empty(piece_s.shape[0] + 4096)
-    top = 0
-    for i in range(piece_s.shape[0] - 1, -1, -1):
-        stack_s[top] = piece_s[i]
-        stack_w[top] = piece_w[i]
-        top += 1
-    out = np.empty((256, 2))
-    flags = np.zeros((256, L + pairs.shape[0]), dtype=np.uint8)
-    count = 0
-    max_dq = np.abs(qb - qa).max()
-    while top > 0:
-        top -= 1
-        s_par, w = stack_s[top], stack_w[top]
-        for k in range(q.shape[0]):
-            q[k] = qa[k] + s_par * (qb[k] - qa[k])
-        _joint_transforms(q, parent, placement, axis, prismatic, T, motion, tmp)
-        if count == out.shape[0]:
-            bigger = np.empty((2 * count, 2))
-            bigger[:count] = out
-            out = bigger
-            more = np.zeros((2 * count, flags.shape[1]), dtype=np.uint8)
-            more[:count] = flags[:count]
-            flags = more
-        if _state_check(T, w, g_below, l_below, l_joint, l_local, l_radius, l_gfirst,
-                        l_glast, g_local, g_radius, g_first, g_last, s_local, s_radius, box_c,
-                        box_r, box_h, box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n,
-                        hs_d, skip, pairs, lcenters, gcenters, centers, placed, gplaced,
-                        flags[count], False):
-            continue
-        if 2 * w * max_dq > min_step and top + 2 <= stack_s.shape[0]:
-            stack_s[top], stack_w[top] = s_par + w / 2, w / 2
-            stack_s[top + 1], stack_w[top + 1] = s_par - w / 2, w / 2
-            top += 2
-            continue
-        out[count, 0] = s_par
-        out[count, 1] = w
-        _state_check(T, w, g_below, l_below, l_joint, l_local, l_radius, l_gfirst,
-                     l_glast, g_local, g_radius, g_first, g_last, s_local, s_radius, box_c,
-                     box_r, box_h, box_bc, box_br, cap_a, cap_b, cap_r, cap_bc, cap_br, hs_n,
-                     hs_d, skip, pairs, lcenters, gcenters, centers, placed, gplaced,
-                     flags[count], True)
-        count += 1
-    return out[:count], flags[:count]
+        for p in range(pairs.shape[0]):
+            if t_meta[p, 0]:
+                out[i, p] = _table_clearance(Q[i], t_meta[p], t_grid[p], t_nodes)
+    return out
