@@ -285,12 +285,22 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the full response as JSON")
     p.set_defaults(func=cmd_request)
 
+    p = sub.add_parser("bench", help="benchmark planners and time laws on problem sets and "
+                                     "write a report (results.csv, report.md/html, OMPL logs)",
+                       add_help=False)
+    p.set_defaults(func=None)   # main() hands its arguments to service.bench
+
     p = sub.add_parser("schema", help="print the request's JSON Schema")
     p.set_defaults(func=cmd_schema)
     return top
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["bench"]:      # its own parser (service/bench.py)
+        from service.bench import main as bench_main
+
+        return bench_main(argv[1:])
     args = parser().parse_args(argv)
     if args.command == "serve" and not args.listen:
         args.listen = [DEFAULT_ENDPOINT]

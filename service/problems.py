@@ -18,7 +18,7 @@ def iter_problems(paths: list[str], *, urdf: str | None = None, srdf: str | None
         path = Path(item)
         if path.is_dir():
             yield from moveit_folder(path, urdf=urdf, srdf=srdf)
-        elif path.suffix == ".jsonl":
+        elif path.suffix == ".jsonl" and path.is_file():
             for n, line in enumerate(path.read_text().splitlines(), 1):
                 if line.strip():
                     yield _decode(line.encode(), f"{path.stem}:{n}")
