@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from types import MappingProxyType
 
 from dynamics.friction import check_friction_spec
+from worlds.errors import InvalidRequest
 from worlds.options import option, validate
 
 CONTROLLERS = ("computed_torque", "pd_plus", "none")
@@ -32,14 +35,40 @@ class DynamicsOptions:
         None, "Joint friction torque Fv qd + Fs sgn(qd) in the dynamics and the simulated "
               "plant: {\"viscous\": {joint: N m s/rad}, \"coulomb\": {joint: N m}}; joints "
               "left out have none")
+    payload: dict | None = option(
+        None, "A carried point mass for the dynamics: {\"frame\": robot frame, \"mass\": kg, "
+              "\"offset\": [x, y, z] m in that frame (default its origin)}; attached objects' "
+              "masses are added anyway")
 
     def __post_init__(self):
         validate(self)
+        if self.payload is not None:
+            _check_payload(self.payload)
+            object.__setattr__(self, "payload", MappingProxyType(dict(self.payload)))
         if self.friction is not None:
             check_friction_spec(self.friction)
             frozen = {kind: MappingProxyType(dict(values)) for kind, values in
                       self.friction.items()}
             object.__setattr__(self, "friction", MappingProxyType(frozen))
+
+
+def _check_payload(spec: dict) -> None:
+    unknown = set(spec) - {"frame", "mass", "offset"}
+    if unknown:
+        raise InvalidRequest(f"payload.{sorted(unknown)[0]} is not a known field; valid fields: "
+                             "frame, mass, offset", field=f"payload.{sorted(unknown)[0]}")
+    if not isinstance(spec.get("frame"), str):
+        raise InvalidRequest("payload.frame must name a robot frame", field="payload.frame")
+    mass = spec.get("mass")
+    if isinstance(mass, bool) or not isinstance(mass, (int, float)) or not math.isfinite(mass) \
+            or mass < 0:
+        raise InvalidRequest(f"payload.mass must be a finite number >= 0 (kg), got {mass!r}",
+                             field="payload.mass")
+    offset = spec.get("offset", [0.0, 0.0, 0.0])
+    if not isinstance(offset, (list, tuple)) or len(offset) != 3 or not all(
+            not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+            for v in offset):
+        raise InvalidRequest("payload.offset must be 3 finite numbers (m)", field="payload.offset")
 
 
 @dataclass(frozen=True)

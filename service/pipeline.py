@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from collision import CollisionChecker
-from dynamics import Friction, check_torque, retime, simulate_tracking
+from dynamics import Friction, check_torque, retime, simulate_tracking, with_point_mass
 from planner import PoseGoal, RoadmapCache, plan, solve_pose
 from service.request import PlanRequest, WorldSpec, parse_request, request_id_of
 from service.response import PlanResponse
@@ -112,6 +112,14 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
     response.limits = _limits(robot, request.timing)
 
     friction = Friction.from_dict(request.dynamics.friction, robot.joint_names)
+    payload = request.dynamics.payload
+    if payload is not None:   # the dynamics model carries it; the robot's own model stays
+        try:
+            model = with_point_mass(robot.model, payload["frame"], float(payload["mass"]),
+                                    payload.get("offset"))
+        except InvalidRequest as e:
+            raise InvalidRequest(e.message, field=f"dynamics.{e.field}") from None
+        robot = dataclasses.replace(robot, model=model)
     with _timed(timings, "dynamics", response):
         traj, report = _torque_check(robot, traj, request, result.path, friction, response)
 

@@ -109,3 +109,18 @@ def test_a_too_fast_trajectory_is_retimed_and_verified():
     assert fixed["retimed"]["method"] in ("toppra", "time_scaling")
     assert max(fixed["verification"]["limit_usage"]["effort"]) <= 1 + 1e-6
     assert fixed["retimed"]["duration"] > 0
+
+
+def test_a_payload_at_a_named_frame_reaches_the_torques():
+    base = {"world": "planar2r_wall", "start": "start", "goal": "goal", "timing": {"duration": 8.0}}
+    light = run(base).as_json()
+    heavy = run({**base, "dynamics": {"payload": {"frame": "tip", "mass": 1.0}}}).as_json()
+    assert light["status"] == heavy["status"] == "SUCCESS", heavy["message"]
+    # slow motion: the torques are nearly static, g grows with the tip mass (notes 000: the
+    # 2R point-mass arm; a second kilogram at the tip adds m g L cos terms)
+    assert max(heavy["feasibility"]["peak_torque_ratio"]) > max(light["feasibility"]["peak_torque_ratio"])
+    assert light["path"] == heavy["path"]
+    bad = run({**base, "dynamics": {"payload": {"frame": "nope", "mass": 1.0}}})
+    assert bad.status is Status.INVALID_REQUEST and bad.field == "dynamics.payload.frame"
+    bad = run({**base, "dynamics": {"payload": {"frame": "tip", "mass": -1.0}}})
+    assert bad.status is Status.INVALID_REQUEST and bad.field == "dynamics.payload.mass"
