@@ -25,7 +25,7 @@ import numpy as np
 import zenoh
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[0] = str(ROOT)   # not bench/: this file's name would hide the service package
+sys.path.insert(0, str(ROOT))
 
 from service.pipeline import run  # noqa: E402
 from service.transport import session_config  # noqa: E402

@@ -1,0 +1,1 @@
+"""Service: request/response types, the pipeline, the Zenoh server and client, the CLI."""
