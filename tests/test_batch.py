@@ -6,15 +6,14 @@ import collections
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import pytest
 
+from servers import Server, free_port
 from service.batch import ResultFile, load_problems
 from worlds.errors import InvalidRequest
 
@@ -35,44 +34,12 @@ def good(seed: int, **extra) -> dict:
             "planner": {"seed": seed, "time_limit": 10.0}, **CHEAP, **extra}
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class Server:
-    """A `zenplan serve` subprocess on a free loopback port; `ready()` waits for its id."""
-
-    def __init__(self, *args: str):
-        self.endpoint = f"tcp/127.0.0.1:{_free_port()}"
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "service.cli", "serve", "--listen", self.endpoint, *WORKERS,
-             *args], cwd=ROOT, stderr=subprocess.PIPE, text=True)
-        self.id = None
-
-    def ready(self) -> "Server":
-        deadline = time.monotonic() + 60
-        line = ""
-        while "zenplan serving" not in line:
-            line = self.process.stderr.readline()
-            assert line and time.monotonic() < deadline, "server did not start"
-        self.id = line.split(" as ")[1].split()[0]
-        threading.Thread(target=self.process.stderr.read, daemon=True).start()   # drain logs
-        return self
-
-    def stop(self) -> None:
-        if self.process.poll() is None:
-            self.process.terminate()
-        self.process.wait(timeout=30)
-
-
 @pytest.fixture(scope="module")
 def servers():
     """Servers started together, each used by one test only: a client connecting to two of
     them makes them peers (Zenoh gossip), after which either one reveals the other."""
-    started = {"single": Server(), "a": Server(), "b": Server(), "busy": Server("--max-queue", "1"),
-               "victim": Server()}
+    started = {"single": Server(*WORKERS), "a": Server(*WORKERS), "b": Server(*WORKERS),
+               "busy": Server(*WORKERS, "--max-queue", "1"), "victim": Server(*WORKERS)}
     try:
         yield {name: s.ready() for name, s in started.items()}
     finally:
@@ -149,7 +116,7 @@ def test_no_server_fails_fast(tmp_path):
     problems = write_jsonl(tmp_path / "p.jsonl", [good(1)])
     t0 = time.monotonic()
     out = batch(problems, "-o", tmp_path / "out.jsonl", "--connect",
-                f"tcp/127.0.0.1:{_free_port()}")
+                f"tcp/127.0.0.1:{free_port()}")
     assert out.returncode == 1 and "no zenplan server" in out.stderr, out.stderr
     assert time.monotonic() - t0 < 15
     assert not (tmp_path / "out.jsonl").read_text()

@@ -4,9 +4,6 @@ loopback (scouting off)."""
 import json
 import random
 import shutil
-import socket
-import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -14,43 +11,16 @@ from pathlib import Path
 import pytest
 import zenoh
 
+from servers import ROOT, Server
 from service.transport import session_config
 
-ROOT = Path(__file__).resolve().parents[1]
 GOOD = {"world": "planar2r_wall", "start": "start", "goal": "goal", "planner": {"seed": 5}}
 STRUCTURED = {"id", "status", "message"}
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class Server:
-    """A `zenplan serve` subprocess on a free loopback port."""
-
-    def __init__(self, *args: str):
-        self.endpoint = f"tcp/127.0.0.1:{_free_port()}"
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "service.cli", "serve", "--listen", self.endpoint, *args],
-            stderr=subprocess.PIPE, text=True)
-        deadline = time.monotonic() + 60
-        line = ""
-        while "zenplan serving" not in line:
-            line = self.process.stderr.readline()
-            assert line and time.monotonic() < deadline, "server did not start"
-        self.id = line.split(" as ")[1].split()[0]
-        threading.Thread(target=self.process.stderr.read, daemon=True).start()   # drain logs
-
-    def stop(self) -> int:
-        self.process.terminate()
-        return self.process.wait(timeout=30)
-
-
 @pytest.fixture(scope="module")
 def server():
-    s = Server("--workers", "0", "--world-dir", str(ROOT / "tests"))
+    s = Server("--workers", "0", "--world-dir", str(ROOT / "tests")).ready()
     yield s
     assert s.stop() == 0
 
@@ -150,7 +120,7 @@ def test_fuzz_every_payload_gets_a_structured_answer(session):
 
 
 def test_a_full_queue_answers_overloaded_at_once():
-    server = Server("--workers", "0", "--max-queue", "1")
+    server = Server("--workers", "0", "--max-queue", "1").ready()
     try:
         with zenoh.open(session_config(connect=[server.endpoint])) as s:
             time.sleep(0.3)
@@ -198,7 +168,7 @@ def test_a_killed_worker_costs_only_its_request():
     import os
     import signal
 
-    server = Server("--workers", "1")
+    server = Server("--workers", "1").ready()
     try:
         with zenoh.open(session_config(connect=[server.endpoint])) as s:
             time.sleep(0.3)
