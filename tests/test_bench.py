@@ -245,12 +245,25 @@ def test_html_report_renders_in_headless_chromium(benched, tmp_path):
                     "was checked by parsing only")
     _, out = benched
     shot = tmp_path / "report.png"
-    subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
-                    "--hide-scrollbars", f"--screenshot={shot}", "--window-size=1200,3000",
-                    (out / "report.html").resolve().as_uri()],
-                   capture_output=True, timeout=120, check=False)
+    flags = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+             "--enable-logging=stderr", "--v=0", "--window-size=1200,3000"]
+    uri = (out / "report.html").resolve().as_uri()
+    run = subprocess.run([*flags, f"--screenshot={shot}", uri], capture_output=True, text=True,
+                         timeout=120, check=False)
     data = shot.read_bytes()
     assert data.startswith(PNG_MAGIC) and len(data) > 50_000   # text, tables and plots drawn
+    assert "CONSOLE" not in run.stderr, run.stderr              # no console messages or errors
+    # the page as the browser rendered it: its summary rows match results.csv
+    dom = subprocess.run([*flags, "--dump-dom", uri], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    page = _Page()
+    page.feed(dom)
+    rows = _rows(out)
+    for family, table in page.tables.items():
+        for cells in table:
+            want = _aggregates(rows, family, cells[0])
+            assert int(cells[1]) == want[1] and float(cells[2]) == pytest.approx(want[2], rel=1e-3)
+    assert list(page.tables) == ["planar", "broken"] and len(page.images) >= len(PLOTS)
 
 
 def _copy_report(out: Path, to: Path) -> Path:
