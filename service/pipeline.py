@@ -111,16 +111,8 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
         traj = _time_law(result.path, robot, request.timing)
     response.limits = _limits(robot, request.timing)
 
-    friction = Friction.from_dict(request.dynamics.friction, robot.joint_names)
-    payload = request.dynamics.payload
-    if payload is not None:   # the dynamics model carries it; the robot's own model stays
-        try:
-            model = with_point_mass(robot.model, payload["frame"], float(payload["mass"]),
-                                    payload.get("offset"))
-        except InvalidRequest as e:
-            raise InvalidRequest(e.message, field=f"dynamics.{e.field}") from None
-        robot = dataclasses.replace(robot, model=model)
     with _timed(timings, "dynamics", response):
+        robot, friction = _dynamics_model(robot, request)
         traj, report = _torque_check(robot, traj, request, result.path, friction, response)
 
     with _timed(timings, "verify", response):
@@ -178,6 +170,21 @@ def _limits(robot, options) -> dict:
     block["effort"] = [float(x) for x in robot.effort_limit]
     block["position"] = {"lower": robot.lower.tolist(), "upper": robot.upper.tolist()}
     return block
+
+
+def _dynamics_model(robot, request):
+    """(robot with the dynamics model, friction): the request's payload added to the model
+    (the collision model is unchanged), friction per joint from dynamics.friction."""
+    friction = Friction.from_dict(request.dynamics.friction, robot.joint_names)
+    payload = request.dynamics.payload
+    if payload is None:
+        return robot, friction
+    try:
+        model = with_point_mass(robot.model, payload["frame"], float(payload["mass"]),
+                                payload.get("offset"))
+    except InvalidRequest as e:
+        raise InvalidRequest(e.message, field=f"dynamics.{e.field}") from None
+    return dataclasses.replace(robot, model=model), friction
 
 
 def _torque_check(robot, traj, request, path, friction, response):
