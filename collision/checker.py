@@ -108,6 +108,12 @@ class CollisionChecker:
         q = np.ascontiguousarray((self.robot.lower + self.robot.upper) / 2)
         self.check_states(q[None, :])
         self.check_edge(q, q)
+        # the slow path's kernels too (refinement and the exact layer's motion bound)
+        qb = q.copy()
+        qb[0] += 1e-3
+        fast.edge_uncertain(q, qb, np.array([0.5]), np.array([0.5]), SPHERE_MIN_STEP,
+                            self._sweep, *self._args)
+        fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried)
 
     # -- exact layer ------------------------------------------------------------------
 
