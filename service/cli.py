@@ -183,6 +183,22 @@ def cmd_request(args) -> int:
     return _print_response(response, args.json)
 
 
+def cmd_router(args) -> int:
+    import zenoh
+
+    from service.transport import session_config
+
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    config = session_config(listen=args.listen, connect=args.connect, mode="router",
+                            config_file=args.zenoh_config)
+    with zenoh.open(config):
+        print(f"zenplan router on {', '.join(args.listen)}", file=sys.stderr, flush=True)
+        stop.wait()
+    return 0
+
+
 def cmd_serve(args) -> int:
     from service.server import PlanningServer
 
@@ -278,6 +294,14 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--zenoh-config", help="Zenoh JSON5 config file (TLS, access control)")
     p.set_defaults(func=cmd_serve)
 
+    p = sub.add_parser("router", help="run a Zenoh router that servers and clients on other "
+                                      "machines connect to (one planning pool)")
+    p.add_argument("--listen", action="append", help=f"endpoint to listen on "
+                   f"(repeatable; default {DEFAULT_ENDPOINT})")
+    p.add_argument("--connect", action="append", default=[], help="other routers (repeatable)")
+    p.add_argument("--zenoh-config", help="Zenoh JSON5 config file (TLS, access control)")
+    p.set_defaults(func=cmd_router)
+
     p = sub.add_parser("request", help="send a request file to a server and print its answer")
     p.add_argument("request_file", help="request JSON file, sent as is")
     p.add_argument("--connect", action="append", help=f"server endpoint (default {DEFAULT_ENDPOINT})")
@@ -302,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
 
         return bench_main(argv[1:])
     args = parser().parse_args(argv)
-    if args.command == "serve" and not args.listen:
+    if args.command in ("serve", "router") and not args.listen:
         args.listen = [DEFAULT_ENDPOINT]
     if args.command == "request" and not args.connect:
         args.connect = [DEFAULT_ENDPOINT]

@@ -189,3 +189,31 @@ def test_a_killed_worker_costs_only_its_request():
             assert get(s, "zenplan/health")["worker_pids"] != pids
     finally:
         assert server.stop() == 0
+
+
+def test_servers_behind_a_router_form_one_pool(tmp_path):
+    """Two servers and a client that know only the router's endpoint: the client sees both
+    servers' liveliness tokens and gets answers through the router."""
+    import subprocess
+    import sys
+
+    from servers import free_port
+
+    router_endpoint = f"tcp/127.0.0.1:{free_port()}"
+    router = subprocess.Popen([sys.executable, "-m", "service.cli", "router", "--listen",
+                               router_endpoint], cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    assert "zenplan router" in router.stderr.readline()
+    servers = [Server("--workers", "0", "--connect", router_endpoint).ready() for _ in range(2)]
+    try:
+        with zenoh.open(session_config(connect=[router_endpoint])) as s:
+            time.sleep(0.5)
+            tokens = {str(r.ok.key_expr) for r in s.liveliness().get("zenplan/workers/*", timeout=5)}
+            assert tokens == {f"zenplan/workers/{srv.id}" for srv in servers}
+            for srv in servers:
+                out = get(s, f"zenplan/worker/{srv.id}/plan", json.dumps(GOOD).encode())
+                assert out["status"] == "SUCCESS" and out["served_by"] == srv.id
+    finally:
+        for srv in servers:
+            srv.stop()
+        router.terminate()
+        assert router.wait(timeout=20) == 0
