@@ -210,6 +210,7 @@ def test_a_server_killed_mid_batch_loses_nothing(servers, tmp_path):
             assert running.poll() is None and time.monotonic() < deadline, running.stderr.read()
             time.sleep(0.05)
         os.kill(victim.process.pid, signal.SIGKILL)
+        written_before_kill = len(out_path.read_text().splitlines())
         _, stderr = running.communicate(timeout=90)
     finally:
         if running.poll() is None:
@@ -220,7 +221,10 @@ def test_a_server_killed_mid_batch_loses_nothing(servers, tmp_path):
     assert len(by_id) == 60
     assert collections.Counter(r["status"] for r in by_id.values()) == {"SUCCESS": 60}
     served = collections.Counter(r["served_by"] for r in by_id.values())
-    assert set(served) == {survivor.id, victim.id} and served[survivor.id] > 30, served
+    # the victim answered nothing after its death: everything written later (but the few
+    # answers already received, at most the 4 requests in flight) came from the survivor
+    assert set(served) == {survivor.id, victim.id}, served
+    assert served[survivor.id] >= 60 - written_before_kill - 4, (served, written_before_kill)
     lost = [r for r in by_id.values()
             if any(f["server"] == victim.id for f in r["batch"].get("failures", []))]
     assert lost, "the victim had requests in flight when killed: they were sent again"
