@@ -239,6 +239,24 @@ def _group_growth(g, dq, sweep, g_below):
     g_below[g, 0] = acc
 
 
+@njit(cache=True, inline="always")
+def _growth_once(g, dq, sweep, g_below, ready):
+    """_group_growth of group g, computed once per piece (ready[g] marks it)."""
+    if not ready[g]:
+        ready[g] = True
+        _group_growth(g, dq, sweep, g_below)
+
+
+@njit(cache=True, inline="always")
+def _place_once(T, j, first, last, local, out, stamp, k, state):
+    """out[first:last] = world points of local[first:last] on joint j, computed once per
+    state (stamp[k] marks it): the groups of a link, or the spheres of a group."""
+    if stamp[k] != state:
+        stamp[k] = state
+        for i in range(first, last):
+            _place(T, j, local[i], out[i])
+
+
 @njit(cache=True)
 def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, out, flags):
     """The sphere test over many states, with failure flags (L + P,) per failing state:
@@ -352,22 +370,16 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                     gap = min(gap, d - l_radius[l])
                     if d > lr:
                         continue
-                    if lstamp[l] != state:
-                        lstamp[l] = state
-                        for g in range(l_gfirst[l], l_glast[l]):
-                            _place(T, l_joint[l], g_local[g], gcenters[g])
+                    _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters, lstamp,
+                                l, state)
                     for g in range(l_gfirst[l], l_glast[l]):
-                        if not gready[g]:
-                            _group_growth(g, dq, sweep, g_below)
-                            gready[g] = True
+                        _growth_once(g, dq, sweep, g_below, gready)
                         grow = w * g_below[g, 0]
                         if _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
                                          cap_r, hs_n, hs_d) > g_radius[g] + grow:
                             continue
-                        if gstamp[g] != state:
-                            gstamp[g] = state
-                            for s in range(g_first[g], g_last[g]):
-                                _place(T, l_joint[l], s_local[s], centers[s])
+                        _place_once(T, l_joint[l], g_first[g], g_last[g], s_local, centers, gstamp,
+                                    g, state)
                         for s in range(g_first[g], g_last[g]):
                             if _obstacle_gap(centers[s], o, B, C, box_c, box_r, box_h, cap_a,
                                              cap_b, cap_r, hs_n, hs_d) <= s_radius[s] + grow:
@@ -404,35 +416,25 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                                 since[L + p], reach[L + p] = s_par, _reach(bound, rate[L + p])
                             continue
                     for l in (la, lb):
-                        if lstamp[l] != state:
-                            lstamp[l] = state
-                            for g in range(l_gfirst[l], l_glast[l]):
-                                _place(T, l_joint[l], g_local[g], gcenters[g])
+                        _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters,
+                                    lstamp, l, state)
                     touch = False
                     for ga in range(l_gfirst[la], l_glast[la]):
-                        if not gready[ga]:
-                            _group_growth(ga, dq, sweep, g_below)
-                            gready[ga] = True
+                        _growth_once(ga, dq, sweep, g_below, gready)
                         wa = w * g_below[ga, c]
                         rga = g_radius[ga] + wa
                         if _apart(gcenters[ga], lcenters[lb], rga + reach_b):
                             continue
                         for gb in range(l_gfirst[lb], l_glast[lb]):
-                            if not gready[gb]:
-                                _group_growth(gb, dq, sweep, g_below)
-                                gready[gb] = True
+                            _growth_once(gb, dq, sweep, g_below, gready)
                             wb = w * g_below[gb, c]
                             rgb = g_radius[gb] + wb
                             if _apart(gcenters[ga], gcenters[gb], rga + rgb):
                                 continue
-                            if gstamp[ga] != state:
-                                gstamp[ga] = state
-                                for s in range(g_first[ga], g_last[ga]):
-                                    _place(T, l_joint[la], s_local[s], centers[s])
-                            if gstamp[gb] != state:
-                                gstamp[gb] = state
-                                for s in range(g_first[gb], g_last[gb]):
-                                    _place(T, l_joint[lb], s_local[s], centers[s])
+                            _place_once(T, l_joint[la], g_first[ga], g_last[ga], s_local, centers,
+                                        gstamp, ga, state)
+                            _place_once(T, l_joint[lb], g_first[gb], g_last[gb], s_local, centers,
+                                        gstamp, gb, state)
                             for sa in range(g_first[ga], g_last[ga]):
                                 ra = s_radius[sa] + wa
                                 if _apart(centers[sa], gcenters[gb], ra + rgb):

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner import PoseGoal, solve_pose
+from planner import PoseGoal
 from service import pipeline
 from service.request import parse_request
 from worlds.errors import Status, ZenplanError
@@ -48,8 +48,7 @@ def check(payload) -> dict:
         world, start, goal = pipeline.load_problem(request)
         checker = pipeline.checker_for(world, request.planner.resolution)
         if isinstance(goal, PoseGoal):   # the IK solution nearest the start (InvalidGoal if none)
-            goal = solve_pose(checker, goal, seed=request.planner.seed or 1, near=start,
-                              time_limit=request.planner.time_limit)[0]
+            goal = pipeline.goal_states(checker, goal, start, request)[0]
             out["goal_configuration"] = goal.tolist()
         reports = {name: check_state(checker, q) for name, q in (("start", start), ("goal", goal))}
         out.update({name: r.as_dict() for name, r in reports.items()})

@@ -183,14 +183,20 @@ def cmd_request(args) -> int:
     return _print_response(response, args.json)
 
 
+def _stop_on_signals() -> threading.Event:
+    """An event set by SIGINT or SIGTERM: long-running commands wait on it, then shut down."""
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    return stop
+
+
 def cmd_router(args) -> int:
     import zenoh
 
     from service.transport import session_config
 
-    stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
+    stop = _stop_on_signals()
     config = session_config(listen=args.listen, connect=args.connect, mode="router",
                             config_file=args.zenoh_config)
     with zenoh.open(config):
@@ -204,9 +210,7 @@ def cmd_serve(args) -> int:
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s",
                         stream=sys.stderr)
-    stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
+    stop = _stop_on_signals()
     if args.workers is not None and args.workers < 0 or args.max_queue < 1:
         raise UsageError("--workers must be >= 0 and --max-queue >= 1")
     for d in args.world_dir:
@@ -227,6 +231,19 @@ def cmd_schema(args) -> int:
 
     print(json.dumps(request_schema(), indent=2))
     return 0
+
+
+def _session_flags(p: argparse.ArgumentParser, connect_help: str) -> None:
+    """--listen, --connect and --zenoh-config of the commands that open a Zenoh endpoint."""
+    p.add_argument("--listen", action="append", help=f"endpoint to listen on "
+                   f"(repeatable; default {DEFAULT_ENDPOINT})")
+    p.add_argument("--connect", action="append", default=[], help=connect_help)
+    p.add_argument("--zenoh-config", help="Zenoh JSON5 config file (TLS, access control)")
+
+
+def _problems_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("problems", nargs="+", help="request JSON, JSONL of requests, or folders of "
+                                              "MoveIt sceneNNNN.yaml/requestNNNN.yaml pairs")
 
 
 def _world_file_flags(p: argparse.ArgumentParser) -> None:
@@ -255,16 +272,14 @@ def parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("check", help="say whether problems' start and goal states are valid, "
                                      "and why not")
-    p.add_argument("problems", nargs="+", help="request JSON, JSONL of requests, or folders of "
-                                              "MoveIt sceneNNNN.yaml/requestNNNN.yaml pairs")
+    _problems_arg(p)
     _world_file_flags(p)
     p.add_argument("--json", action="store_true", help="one JSON result per line")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("batch", help="run a problem set through servers (or here), one JSON "
                                      "result line per problem")
-    p.add_argument("problems", nargs="+", help="request JSON, JSONL of requests, or folders of "
-                                              "MoveIt sceneNNNN.yaml/requestNNNN.yaml pairs")
+    _problems_arg(p)
     p.add_argument("-o", "--output", required=True, help="results JSONL, appended to as "
                                                          "answers arrive")
     p.add_argument("--connect", action="append", help=f"server endpoint (repeatable; default "
@@ -280,9 +295,7 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_batch)
 
     p = sub.add_parser("serve", help="serve planning requests over Zenoh")
-    p.add_argument("--listen", action="append", help=f"endpoint to listen on "
-                   f"(repeatable; default {DEFAULT_ENDPOINT})")
-    p.add_argument("--connect", action="append", default=[], help="endpoint to connect to (repeatable)")
+    _session_flags(p, "endpoint to connect to, e.g. a router (repeatable)")
     p.add_argument("--workers", type=int, default=None,
                    help="planning worker processes (default: one per core; 0: a thread here)")
     p.add_argument("--max-queue", type=int, default=64,
@@ -291,15 +304,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--world-dir", action="append", default=[],
                    help="directory whose world, URDF, SRDF, scene and request files requests may "
                         "name (repeatable; the built-in worlds always)")
-    p.add_argument("--zenoh-config", help="Zenoh JSON5 config file (TLS, access control)")
     p.set_defaults(func=cmd_serve)
 
     p = sub.add_parser("router", help="run a Zenoh router that servers and clients on other "
                                       "machines connect to (one planning pool)")
-    p.add_argument("--listen", action="append", help=f"endpoint to listen on "
-                   f"(repeatable; default {DEFAULT_ENDPOINT})")
-    p.add_argument("--connect", action="append", default=[], help="other routers (repeatable)")
-    p.add_argument("--zenoh-config", help="Zenoh JSON5 config file (TLS, access control)")
+    _session_flags(p, "other routers (repeatable)")
     p.set_defaults(func=cmd_router)
 
     p = sub.add_parser("request", help="send a request file to a server and print its answer")

@@ -97,8 +97,7 @@ def _run_stages(request: PlanRequest, response: PlanResponse, timings: dict) -> 
         ik_stats = {}
         if isinstance(goal, PoseGoal):
             t0 = time.perf_counter()
-            goal = np.array(solve_pose(checker, goal, seed=request.planner.seed or 1, near=start,
-                                       time_limit=request.planner.time_limit))
+            goal = goal_states(checker, goal, start, request)
             ik_stats = {"ik_solutions": len(goal), "ik_time_s": time.perf_counter() - t0}
         result = plan(checker, start, goal, request.planner, ROADMAPS)
     response.seed = result.seed
@@ -170,6 +169,14 @@ def _limits(robot, options) -> dict:
     block["effort"] = [float(x) for x in robot.effort_limit]
     block["position"] = {"lower": robot.lower.tolist(), "upper": robot.upper.tolist()}
     return block
+
+
+def goal_states(checker: CollisionChecker, goal: PoseGoal, start: np.ndarray,
+                request: PlanRequest) -> np.ndarray:
+    """(k, dof) rad: the IK solutions of a pose goal, nearest the start first (InvalidGoal
+    when there is none); seeded and bounded by the request's planner block."""
+    return np.array(solve_pose(checker, goal, seed=request.planner.seed or 1, near=start,
+                               time_limit=request.planner.time_limit))
 
 
 def _dynamics_model(robot, request):

@@ -482,10 +482,9 @@ def _worker_main(conn: connection.Connection, warm: tuple[str, ...]) -> None:
     (first {"ready": true, "warm": {world: null or the error}}, once the imports are done)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent handles shutdown
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-    from service import pipeline
-    from service.check import check
+    from service.worker import answer, warm_worlds
 
-    conn.send_bytes(json.dumps({"ready": True, "warm": _warm_worlds(warm)}).encode())
+    conn.send_bytes(json.dumps({"ready": True, "warm": warm_worlds(warm)}).encode())
     while True:
         try:
             message = conn.recv_bytes()
@@ -495,13 +494,7 @@ def _worker_main(conn: connection.Connection, warm: tuple[str, ...]) -> None:
             _exit()
         header, _, payload = message.partition(b"\n")
         number, kind = header.decode().split(" ")
-        try:
-            answer = pipeline.run(payload).as_json() if kind == "plan" else check(payload)
-            text = json.dumps({"n": int(number), "answer": answer})
-        except Exception as e:  # noqa: BLE001 - answer, and keep serving
-            logging.getLogger("zenplan").exception("worker failed on request %s", number)
-            text = json.dumps({"n": int(number), "answer": _service_error(
-                Status.INTERNAL_ERROR, f"internal error: {type(e).__name__}: {e}", payload)})
+        text = json.dumps({"n": int(number), "answer": answer(kind, payload)})
         try:
             conn.send_bytes(text.encode())
         except OSError:
@@ -514,20 +507,3 @@ def _exit() -> None:
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(0)
-
-
-def _warm_worlds(names: tuple[str, ...]) -> dict[str, str | None]:
-    """Load each world and build its default-resolution checker (numba kernels compiled or
-    loaded from cache) in this process; the error message of each that fails, else None."""
-    from service import pipeline
-    from worlds import load_world
-    from worlds.errors import ZenplanError
-
-    out = {}
-    for name in names:
-        try:
-            pipeline.checker_for(load_world(name), PlannerOptions().resolution)
-            out[name] = None
-        except ZenplanError as e:
-            out[name] = e.message
-    return out

@@ -29,6 +29,8 @@ import zenoh
 from service.policy import WORLD_DIRS_ENV
 from service.provenance import versions
 from service.transport import DEFAULT_PREFIX, session_config
+from service.worker import warm_worlds
+from worlds.loader import builtin_worlds
 
 log = logging.getLogger("zenplan.server")
 
@@ -75,17 +77,6 @@ class InlinePool:
         self._thread.join(timeout=timeout)
 
 
-def warm_up() -> None:
-    """Load the built-in worlds and their collision checkers (numba compiles or loads its
-    cache here) so that the first request does not pay for it."""
-    from service.pipeline import checker_for
-    from worlds import load_world
-    from worlds.loader import builtin_worlds
-
-    for name in builtin_worlds():
-        checker_for(load_world(name), 0.05)
-
-
 class PlanningServer:
     """Serve planning requests on a Zenoh session until `close()`.
 
@@ -107,10 +98,9 @@ class PlanningServer:
         os.environ[WORLD_DIRS_ENV] = os.pathsep.join(self.world_dirs)   # workers inherit it
         if workers == 0:
             self.pool = InlinePool(max_queue)
-            warm_up()
+            warm_worlds(builtin_worlds())
         else:
             from service.pool import WorkerPool
-            from worlds.loader import builtin_worlds
 
             self.pool = WorkerPool(workers, max_queue=max_queue, warm=tuple(builtin_worlds()))
             self.pool.wait_ready()

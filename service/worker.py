@@ -1,4 +1,5 @@
-"""What a planning worker answers for one query's bytes: JSON-ready, never raises."""
+"""What a planning worker does, in a worker process or the server's own thread: warm its
+caches, and answer one query's bytes (JSON-ready, never raises)."""
 
 from __future__ import annotations
 
@@ -19,3 +20,22 @@ def answer(kind: str, payload: bytes) -> dict:
         log.exception("failed to answer a query")
         return {"id": request_id_of(payload), "status": "INTERNAL_ERROR", "stage": "service",
                 "message": f"internal error: {type(e).__name__}: {e}"}
+
+
+def warm_worlds(names) -> dict[str, str | None]:
+    """Load each world and build its default-resolution checker (numba kernels compiled or
+    loaded from cache) in this process, so that the first request does not pay for it; the
+    error message of each that fails, else None."""
+    from planner.options import PlannerOptions
+    from service import pipeline
+    from worlds import load_world
+    from worlds.errors import ZenplanError
+
+    out = {}
+    for name in names:
+        try:
+            pipeline.checker_for(load_world(name), PlannerOptions().resolution)
+            out[name] = None
+        except ZenplanError as e:
+            out[name] = e.message
+    return out

@@ -12,8 +12,9 @@ from timing.options import TIMING_METHODS, TimingOptions
 from timing.polynomial import polynomial_trajectory
 from timing.ruckig_law import ruckig_trajectory
 from timing.toppra_law import TorqueLimit, toppra_trajectory
+from timing.timeline import stationary
 from timing.trajectory import Trajectory
-from worlds.errors import InvalidRequest
+from worlds.errors import InvalidRequest, TimingFailed
 
 __all__ = ["DEFAULT_JERK_PER_ACCELERATION", "TIMING_METHODS", "Limits", "TimingOptions",
            "TorqueLimit", "Trajectory", "applied_limits", "limits_block", "segment_distance",
@@ -55,6 +56,11 @@ def time_parameterize(path, velocity_limit, acceleration_limit, options: TimingO
         raise InvalidRequest(f"a torque constraint is applied by method 'toppra' only, not "
                              f"{method!r}", field="timing.method")
     dt, duration = options.dt, options.duration
+    if len(path) == 1:     # start = goal: every law rests there
+        if np.any(v0) or np.any(vf):
+            raise TimingFailed(f"{method}: a single-waypoint path cannot start or end moving",
+                               field="timing.start_velocity")
+        return stationary(path[0], dt, duration)
     if method == "toppra":
         return toppra_trajectory(path, lim.velocity, lim.acceleration, dt, torque=torque,
                                  start_velocity=v0, goal_velocity=vf, duration=duration)

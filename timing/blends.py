@@ -27,7 +27,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from timing.limits import Limits
-from timing.timeline import PolySegment, Timeline, sample, stationary
+from timing.timeline import PolySegment, Timeline, sample
 from timing.trajectory import Trajectory
 from worlds.errors import TimingFailed
 
@@ -38,13 +38,11 @@ def trapezoidal_trajectory(path: np.ndarray, limits: Limits, max_deviation: floa
                            duration: float | None = None) -> Trajectory:
     """Rest-to-rest trajectory along `path` with parabolic corner blends.
 
-    path: (N, dof) rad, distinct consecutive waypoints; max_deviation: rad (inf-norm);
+    path: (N >= 2, dof) rad, distinct consecutive waypoints; max_deviation: rad (inf-norm);
     dt: s; duration: s target (None: fastest), reached by uniform time scaling, which keeps
     the geometric path and so the deviation.
     """
     dof = path.shape[1]
-    if len(path) == 1:
-        return stationary(path[0], dt, duration)
     plan = _corner_speeds(path, limits, max_deviation)
     pieces, times = _segments(path, plan)
     timeline = Timeline(pieces, dof, has_jerk=False)

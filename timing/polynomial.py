@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from timing.limits import Limits
-from timing.timeline import PolySegment, Timeline, sample, stationary
+from timing.timeline import PolySegment, Timeline, sample
 from timing.trajectory import Trajectory
 from worlds.errors import TimingFailed
 
@@ -60,15 +60,10 @@ def polynomial_trajectory(path: np.ndarray, limits: Limits, degree: int, start_v
                           duration: float | None = None) -> Trajectory:
     """Cubic (degree 3) or quintic (degree 5) trajectory through the waypoints.
 
-    path: (N, dof) rad, distinct consecutive waypoints; limits: applied limits;
+    path: (N >= 2, dof) rad, distinct consecutive waypoints; limits: applied limits;
     start_velocity, goal_velocity: (dof,) rad/s; dt: s; duration: s target (None: fastest).
     """
     name = {3: "cubic", 5: "quintic"}[degree]
-    if len(path) == 1:
-        if np.any(start_velocity) or np.any(goal_velocity):
-            raise TimingFailed(f"{name}: a single-waypoint path cannot start or end moving",
-                               field="timing.start_velocity")
-        return stationary(path[0], dt, duration)
     law = _Law(path, limits, degree, start_velocity, goal_velocity)
     durations = law.minimum_durations()
     if duration is not None:

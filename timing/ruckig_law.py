@@ -21,7 +21,7 @@ import numpy as np
 import ruckig
 
 from timing.limits import Limits
-from timing.timeline import ScaledSegment, Timeline, sample, stationary
+from timing.timeline import ScaledSegment, Timeline, sample
 from timing.trajectory import Trajectory
 from worlds.errors import TimingFailed
 
@@ -57,16 +57,11 @@ def ruckig_trajectory(path: np.ndarray, limits: Limits, start_velocity: np.ndarr
                       duration: float | None = None) -> Trajectory:
     """Jerk-limited trajectory along `path`, at rest at every interior waypoint.
 
-    path: (N, dof) rad, distinct consecutive waypoints; start_velocity, goal_velocity: (dof,)
+    path: (N >= 2, dof) rad, distinct consecutive waypoints; start_velocity, goal_velocity: (dof,)
     rad/s; dt: s; duration: s target (None: fastest).
     """
     dof = path.shape[1]
     rest = np.zeros(dof)
-    if len(path) == 1:
-        if np.any(start_velocity) or np.any(goal_velocity):
-            raise TimingFailed("ruckig: a single-waypoint path cannot start or end moving",
-                               field="timing.start_velocity")
-        return stationary(path[0], dt, duration)
     n = len(path) - 1
     ends = [(start_velocity if k == 0 else rest, goal_velocity if k == n - 1 else rest)
             for k in range(n)]
