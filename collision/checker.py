@@ -20,7 +20,8 @@ import numpy as np
 import pinocchio as pin
 
 from collision import fast
-from collision.shapes import fcl_geometry, inflatable
+from collision.hulls import Hulls
+from collision.shapes import fcl_geometry, inflatable, mesh_hull
 from collision.spheres import link_spheres
 from worlds.model import PRIMITIVE_KINDS, Placed, World
 
@@ -114,18 +115,19 @@ class CollisionChecker:
         fast.edge_uncertain(q, qb, np.array([0.5]), np.array([0.5]), SPHERE_MIN_STEP,
                             self._sweep, *self._args)
         fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried)
+        fast.first_witness(self._one_state, self._one_flags, *self._args)
 
     # -- exact layer ------------------------------------------------------------------
 
     def _build_exact(self) -> None:
         self._geom_body: list[int] = []
         self._geom_local: list[pin.SE3] = []
-        self._geom_frame: list[int] = []
         self._objects: list[fcl.CollisionObject] = []
+        geometries = []
         for b, body in enumerate(self.bodies):
             for g in body.geometries:
+                geometries.append((g.shape, b))
                 self._geom_body.append(b)
-                self._geom_frame.append(body.frame)
                 self._geom_local.append(pin.SE3(g.pose[:3, :3], g.pose[:3, 3]))
                 self._objects.append(fcl.CollisionObject(fcl_geometry(g.shape)))
         self._body_objects = [[k for k, b in enumerate(self._geom_body) if b == i]
@@ -139,41 +141,55 @@ class CollisionChecker:
             self._obstacles.append(fcl.CollisionObject(fcl_geometry(o.shape, grow),
                                                        fcl.Transform(o.pose[:3, :3], o.pose[:3, 3])))
             self._obstacle_needs_distance.append(pad > 0 and not inflatable(o.shape))
-        # unbounded shapes (halfspaces, planes) crash FCL's AABB tree: they are checked pairwise
-        unbounded = [k for k, o in enumerate(self.world.obstacles) if o.shape.kind in ("halfspace", "plane")]
+        # unbounded shapes (halfspaces, planes) crash FCL's AABB tree and its distance
+        # queries: they are checked pairwise, their distances computed by the hull layer
+        self._flat = {k for k, o in enumerate(self.world.obstacles) if o.shape.kind in ("halfspace", "plane")}
         self._world_manager = fcl.DynamicAABBTreeCollisionManager()
         self._world_manager.registerObjects([obj for k, obj in enumerate(self._obstacles)
-                                             if k not in unbounded])
+                                             if k not in self._flat])
         self._world_manager.setup()
         self._distance_obstacles = [k for k, need in enumerate(self._obstacle_needs_distance) if need]
         # per body: use the manager (bounded obstacles) and these obstacles pairwise; bodies
         # with allowed obstacles skip the manager and check every other obstacle pairwise
         self._use_manager = [not self._ignored[b].any() for b in range(len(self.bodies))]
-        self._pairwise = [unbounded if self._use_manager[b] else
+        self._pairwise = [sorted(self._flat) if self._use_manager[b] else
                           [o for o in range(len(self._obstacles)) if not self._ignored[b, o]]
                           for b in range(len(self.bodies))]
+        # convex stand-ins, asked first: exact FCL only where they touch or come too close
+        self._hulls = Hulls(geometries, self.world.obstacles, pad, self._ignored)
+        self._body_hulled = [any(self.bodies[b].geometries[i].shape.kind == "mesh"
+                                 for i in range(len(ks))) for b, ks in enumerate(self._body_objects)]
+        self._pair_hulled = [self._body_hulled[i] or self._body_hulled[j] for i, j in self.checked_pairs]
         self._request = fcl.CollisionRequest()
-        self._placed: np.ndarray | None = None
-        self._body_placed = np.zeros(len(self.bodies), dtype=bool)
+        self._placed: bytes | None = None              # the q (bytes) poses are computed at
+        self._poses: dict[int, list] = {}               # body: its geometries' world (R, t)
+        self._fcl_placed = np.zeros(len(self.bodies), dtype=bool)
 
-    def _place(self, q: np.ndarray, bodies=None) -> None:
-        """Forward kinematics at q and the FCL poses of the given bodies (None: all); work
-        already done for this q is kept."""
+    def _place(self, q: np.ndarray, bodies=None, exact: bool = True) -> None:
+        """Forward kinematics at q and the poses of the given bodies' stand-ins (bodies
+        None: all), and of their FCL objects when `exact`; work already done for this q
+        is kept."""
         model, data = self._model, self._data
-        if self._placed is None or not np.array_equal(self._placed, q):
-            self._placed = np.array(q, dtype=float)
+        key = np.ascontiguousarray(q, dtype=float).tobytes()
+        if key != self._placed:
+            self._placed = key
             pin.forwardKinematics(model, data, q)
-            self._body_placed[:] = False
+            self._poses.clear()
+            self._fcl_placed[:] = False
         for b in range(len(self.bodies)) if bodies is None else bodies:
-            if self._body_placed[b]:
-                continue
-            self._body_placed[b] = True
-            pin.updateFramePlacement(model, data, self.bodies[b].frame)
-            frame = data.oMf[self.bodies[b].frame]
-            for k in self._body_objects[b]:
-                M = frame * self._geom_local[k]
-                self._objects[k].setRotation(M.rotation)
-                self._objects[k].setTranslation(M.translation)
+            poses = self._poses.get(b)
+            if poses is None:
+                pin.updateFramePlacement(model, data, self.bodies[b].frame)
+                frame = data.oMf[self.bodies[b].frame]
+                poses = self._poses[b] = [(M.rotation, M.translation) for M in
+                                          (frame * self._geom_local[k] for k in self._body_objects[b])]
+                for k, (R, t) in zip(self._body_objects[b], poses):
+                    self._hulls.place(k, R, t)
+            if exact and not self._fcl_placed[b]:
+                self._fcl_placed[b] = True
+                for k, (R, t) in zip(self._body_objects[b], poses):
+                    self._objects[k].setRotation(R)
+                    self._objects[k].setTranslation(t)
 
     def _involved(self, bodies, pairs):
         """The bodies a query over these bodies and checked-pair indices touches (None: all)."""
@@ -183,60 +199,79 @@ class CollisionChecker:
 
     def _exact_collides(self, q: np.ndarray, bodies=None, pairs=None) -> bool:
         """Exact FCL answer at q (padding included) for the given bodies against the world
-        and the given checked-pair indices (None: all); assumes q within limits."""
-        self._place(q, self._involved(bodies, pairs))
-        request = self._request
+        and the given checked-pair indices (None: all); assumes q within limits. A geometry
+        whose stand-in is clear is clear; only where the stand-in touches is FCL asked."""
+        self._place(q, self._involved(bodies, pairs), exact=False)
+        hulls = self._hulls
         for b in range(len(self.bodies)) if bodies is None else bodies:
-            pairwise = self._pairwise[b]
             for k in self._body_objects[b]:
-                obj = self._objects[k]
-                if self._use_manager[b]:
-                    cdata = fcl.CollisionData(request=request)
-                    self._world_manager.collide(obj, cdata, fcl.defaultCollisionCallback)
-                    if cdata.result.is_collision:
+                if hulls.world_collides(k):
+                    self._place(q, [b])
+                    if self._world_collides(b, k):
                         return True
-                if any(fcl.collide(obj, self._obstacles[o], request, fcl.CollisionResult())
-                       for o in pairwise):
-                    return True
-                for o in self._distance_obstacles:
-                    if not self._ignored[b, o] and fcl.distance(
-                            obj, self._obstacles[o], fcl.DistanceRequest(),
-                            fcl.DistanceResult()) < self.padding:
-                        return True
+        request = self._request
         for p in range(len(self.checked_pairs)) if pairs is None else pairs:
             i, j = self.checked_pairs[p]
             for a in self._body_objects[i]:
                 for b in self._body_objects[j]:
-                    if fcl.collide(self._objects[a], self._objects[b], request, fcl.CollisionResult()):
-                        return True
+                    if hulls.pair_collides(a, b):
+                        self._place(q, [i, j])
+                        if fcl.collide(self._objects[a], self._objects[b], request, fcl.CollisionResult()):
+                            return True
         return False
 
-    def _body_clearances(self, q: np.ndarray, bodies, pairs) -> tuple[dict, dict]:
-        """Exact distances at q: {body: distance to the world (padding subtracted)} and
-        {pair index: distance} for the given bodies and checked-pair indices."""
-        self._place(q, self._involved(bodies, pairs))
+    def _world_collides(self, b: int, k: int) -> bool:
+        """True if the placed FCL object of geometry k of body b touches the (padded) world."""
+        obj = self._objects[k]
+        request = self._request
+        if self._use_manager[b]:
+            cdata = fcl.CollisionData(request=request)
+            self._world_manager.collide(obj, cdata, fcl.defaultCollisionCallback)
+            if cdata.result.is_collision:
+                return True
+        if any(fcl.collide(obj, self._obstacles[o], request, fcl.CollisionResult())
+               for o in self._pairwise[b]):
+            return True
+        return any(not self._ignored[b, o] and self._distance(k, o) < self.padding
+                   for o in self._distance_obstacles)
+
+    def _distance(self, k: int, o: int) -> float:
+        """Exact distance from placed robot geometry k to obstacle o (as the checker pads
+        it); signed for halfspaces and planes, which the hull layer computes (python-fcl's
+        distance to them crashes)."""
+        if o in self._flat:
+            return self._hulls.flat_distance(k, o)
+        return fcl.distance(self._objects[k], self._obstacles[o], fcl.DistanceRequest(),
+                            fcl.DistanceResult())
+
+    def _body_clearances(self, q: np.ndarray, bodies, pairs, exact: bool) -> tuple[dict, dict]:
+        """Distances at q from the given bodies to the world, {body: distance (padding
+        subtracted)}, and between the given checked pairs, {pair index: distance}: exact
+        FCL distances, or the stand-ins' lower bounds."""
+        self._place(q, self._involved(bodies, pairs), exact=exact)
+        hulls = self._hulls
         world = {}
         for b in bodies:
             d = np.inf
             for k in self._body_objects[b]:
-                obj = self._objects[k]
+                if not exact:
+                    d = min(d, hulls.world_distance(k))
+                    continue
                 if self._use_manager[b]:
                     ddata = fcl.DistanceData()
-                    self._world_manager.distance(obj, ddata, fcl.defaultDistanceCallback)
+                    self._world_manager.distance(self._objects[k], ddata, fcl.defaultDistanceCallback)
                     d = min(d, ddata.result.min_distance)
                 for o in self._pairwise[b]:
-                    d = min(d, fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
-                                            fcl.DistanceResult()))
+                    d = min(d, self._distance(k, o))
                 for o in self._distance_obstacles:
                     if not self._ignored[b, o]:
-                        d = min(d, fcl.distance(obj, self._obstacles[o], fcl.DistanceRequest(),
-                                                fcl.DistanceResult()) - self.padding)
+                        d = min(d, self._distance(k, o) - self.padding)
             world[b] = d
         out = {}
         for p in pairs:
             i, j = self.checked_pairs[p]
             out[p] = min(fcl.distance(self._objects[a], self._objects[b], fcl.DistanceRequest(),
-                                      fcl.DistanceResult())
+                                      fcl.DistanceResult()) if exact else hulls.pair_distance(a, b)
                          for a in self._body_objects[i] for b in self._body_objects[j])
         return world, out
 
@@ -321,10 +356,51 @@ class CollisionChecker:
                       g_first=self._groups[2], g_last=self._groups[3], pairs=self._pairs,
                       l_sweep=np.array([self._sweep[a:b].max(axis=0) for a, b in
                                         zip(self._links[3], self._links[4])]).reshape(-1, J),
-                      t_meta=np.zeros((P, 6)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)))
+                      t_meta=np.zeros((P, 6)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)),
+                      **self._witness_arrays())
         arrays.update(self._pair_tables(fast.pack(arrays)))
         # the sphere-layer model, packed as the kernels of collision/fast.py take it
         self._args = fast.pack(arrays)
+
+    def _witness_arrays(self) -> dict:
+        """Surface points of the bodies (mesh hull vertices, box corners) and the obstacles
+        FCL holds as bounded primitives, as the packed witness fields (fast._witness): a
+        surface point strictly inside an obstacle proves a collision without the exact layer."""
+        model = self._model
+        v_first, v_last, v_local = [], [], []
+        for body in self.bodies:
+            local_frame = model.frames[body.frame].placement.homogeneous
+            v_first.append(len(v_local))
+            for g in body.geometries:
+                local = local_frame @ g.pose
+                v_local += list(_surface_points(g.shape) @ local[:3, :3].T + local[:3, 3])
+            v_last.append(len(v_local))
+        kinds, poses, sizes, columns = [], [], [], []
+        pad = self.padding
+        for k, o in enumerate(self.world.obstacles):
+            s, pose = o.shape, o.pose[:3].copy()
+            if s.kind == "box":
+                kind, size = 0, np.asarray(s.size) / 2 + pad
+            elif s.kind == "sphere":
+                kind, size = 1, [s.radius + pad, 0, 0]
+            elif s.kind == "cylinder" or (s.kind == "cone" and pad > 0):   # as fcl_geometry
+                kind, size = 2, [s.radius + pad, s.length / 2 + pad, 0]
+            elif s.kind == "capsule":
+                kind, size = 3, [s.radius + pad, s.length / 2, 0]
+            elif s.kind == "halfspace":
+                n = pose[:, :3] @ np.asarray(s.normal, dtype=float)
+                kind, size = 4, [s.offset + n @ pose[:, 3] + pad, 0, 0]
+                pose[:, 2] = n
+            else:       # meshes, planes, unpadded cones: no exact inside test here
+                continue
+            kinds.append(kind)
+            poses.append(pose)
+            sizes.append(np.asarray(size, dtype=float))
+            columns.append(k)
+        return dict(v_first=np.array(v_first), v_last=np.array(v_last),
+                    v_local=np.array(v_local).reshape(-1, 3), w_kind=np.array(kinds, dtype=np.int64),
+                    w_pose=np.array(poses).reshape(-1, 3, 4), w_size=np.array(sizes).reshape(-1, 3),
+                    w_skip=self._ignored[:, columns].reshape(len(self.bodies), len(columns)))
 
     def _pair_tables(self, packed: tuple[np.ndarray, np.ndarray]) -> dict:
         """Clearance tables (fast.pair_table) of the checked pairs whose relative pose hangs
@@ -400,7 +476,11 @@ class CollisionChecker:
         self._one_state[0] = q
         fast.states_flags(self._one_state, *self._args, self._one_flags)
         flags = self._one_flags[0]
-        return not flags.any() or not self._exact_collides(q, *self._split(flags))
+        if not flags.any():
+            return True
+        if fast.first_witness(self._one_state, self._one_flags, *self._args) >= 0:
+            return False
+        return not self._exact_collides(q, *self._split(flags))
 
     def check_states(self, Q: np.ndarray) -> np.ndarray:
         """(N,) bool validity of the states Q (N, dof)."""
@@ -409,7 +489,8 @@ class CollisionChecker:
         flags = np.empty((len(Q), len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
         fast.states_flags(Q, *self._args, flags)
         for i in np.flatnonzero(ok & flags.any(axis=1)):
-            ok[i] = not self._exact_collides(Q[i], *self._split(flags[i]))
+            ok[i] = (fast.first_witness(Q[i:i + 1], flags[i:i + 1], *self._args) < 0
+                     and not self._exact_collides(Q[i], *self._split(flags[i])))
         return ok
 
     def _split(self, flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -430,7 +511,7 @@ class CollisionChecker:
             self._pieces = np.empty((n, 2))
             self._piece_flags = np.empty((n, self._piece_flags.shape[1]), dtype=np.uint8)
             return self.check_edge(qa, qb)
-        if count <= 0:
+        if count <= 0:      # free, or an end outside the limits, or a certain collision
             return count == 0
         pieces, flags = self._pieces[:count].copy(), self._piece_flags[:count].copy()
         # reject early: exact collision at the centre of any piece the spheres left
@@ -458,7 +539,7 @@ class CollisionChecker:
         covered, guess, ahead = start, 0.0, None
         while covered < end:
             t = min(covered + guess, end)
-            a = self._advance(qa, qb, dq, t, bodies, pairs)
+            a = self._advance(qa, qb, dq, t, bodies, pairs, least)
             if a < least:
                 if t == covered or self._exact_collides(qa + t * (qb - qa), bodies, pairs):
                     return False
@@ -472,19 +553,29 @@ class CollisionChecker:
                 covered, ahead = max(covered, ahead[1]), None
         return True
 
-    def _advance(self, qa, qb, dq, t: float, bodies, pairs) -> float:
-        """Half-width (edge parameter) of the interval around state t that the exact
-        clearances there certify for the given bodies and checked pairs (<= 0 in contact)."""
+    def _advance(self, qa, qb, dq, t: float, bodies, pairs, least: float) -> float:
+        """Half-width (edge parameter) of the interval around state t that the clearances
+        there certify for the given bodies and checked pairs (<= 0 in contact): hull
+        distances, and exact ones for the bodies and pairs whose hulls certify less than
+        `least`."""
         parent, placement, axis, prismatic = self._chain
         q = qa + t * (qb - qa)
         g = fast.link_motion(q, dq, parent, placement, axis, prismatic, *self._links[:3],
                              self._carried)
-        world, close = self._body_clearances(q, bodies, pairs)
-        advance = [d / max(g[b, 0], 1e-12) for b, d in world.items()]
-        for p, d in close.items():
-            (i, j), c = self.checked_pairs[p], self._pair_joint[p]
-            advance.append(d / max(g[i, c] + g[j, c], 1e-12))
-        return min(advance, default=np.inf)
+        world, close = self._body_clearances(q, bodies, pairs, exact=False)
+        world = {b: d / max(g[b, 0], 1e-12) for b, d in world.items()}
+        close = {p: d / max(g[i, c] + g[j, c], 1e-12)
+                 for p, d in close.items()
+                 for (i, j), c in [(self.checked_pairs[p], self._pair_joint[p])]}
+        short = [b for b, a in world.items() if a < least and self._body_hulled[b]]
+        short_pairs = [p for p, a in close.items() if a < least and self._pair_hulled[p]]
+        if short or short_pairs:
+            exact, exact_close = self._body_clearances(q, short, short_pairs, exact=True)
+            world.update({b: d / max(g[b, 0], 1e-12) for b, d in exact.items()})
+            close.update({p: d / max(g[i, c] + g[j, c], 1e-12)
+                          for p, d in exact_close.items()
+                          for (i, j), c in [(self.checked_pairs[p], self._pair_joint[p])]})
+        return min([*world.values(), *close.values()], default=np.inf)
 
     def check_path(self, path: np.ndarray) -> bool:
         """True if every edge of a (N, dof) waypoint path is free."""
@@ -500,8 +591,7 @@ class CollisionChecker:
                 if self._ignored[self._geom_body[k], o]:
                     continue
                 if self._obstacle_needs_distance[o]:
-                    hit = fcl.distance(obj, obstacle, fcl.DistanceRequest(), fcl.DistanceResult()) \
-                        < self.padding
+                    hit = self._distance(k, o) < self.padding
                 else:
                     hit = fcl.collide(obj, obstacle, self._request, fcl.CollisionResult()) > 0
                 if hit:
@@ -531,7 +621,11 @@ class CollisionChecker:
             for o, (name, exact) in enumerate(zip(self._obstacle_names, self._unpadded_obstacles)):
                 if self._ignored[self._geom_body[k], o]:
                     continue
-                d = _signed_distance(obj, exact) - self.padding
+                if o in self._flat:      # the halfspace padded, the plane not
+                    plane = self.world.obstacles[o].shape.kind == "plane"
+                    d = self._distance(k, o) - (self.padding if plane else 0.0)
+                else:
+                    d = _signed_distance(obj, exact) - self.padding
                 if d < best.distance:
                     best = Clearance(float(d), body, name)
         for i, j in self.checked_pairs:
@@ -633,6 +727,16 @@ def _world_arrays(obstacles, pad: float, ignored: np.ndarray):
     columns = order["box"] + order["cap"] + order["hs"]
     skip = np.ascontiguousarray(ignored[:, columns].astype(np.uint8)).reshape(len(ignored), len(columns))
     return box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d, cull, skip
+
+
+def _surface_points(shape) -> np.ndarray:
+    """Points on the surface of a robot shape, in its frame (none for curved primitives)."""
+    if shape.kind == "mesh":
+        return np.asarray(mesh_hull(shape).vertices, dtype=float)
+    if shape.kind == "box":
+        half = np.asarray(shape.size) / 2
+        return np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * half
+    return np.zeros((0, 3))
 
 
 def _runs(pieces: np.ndarray, flags: np.ndarray):

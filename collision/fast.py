@@ -44,9 +44,11 @@ from numba import njit
 FLOAT_FIELDS = (("placement", 3), ("axis", 2), ("l_local", 2), ("l_radius", 1), ("g_local", 2),
                 ("g_radius", 1), ("s_local", 2), ("s_radius", 1), ("box_c", 2), ("box_r", 3),
                 ("box_h", 2), ("cap_a", 2), ("cap_b", 2), ("cap_r", 1), ("hs_n", 2), ("hs_d", 1),
-                ("o_cull", 2), ("l_sweep", 2), ("t_grid", 2), ("t_nodes", 2))
+                ("o_cull", 2), ("l_sweep", 2), ("t_grid", 2), ("t_nodes", 2), ("v_local", 2),
+                ("w_pose", 3), ("w_size", 2))
 INT_FIELDS = (("parent", 1), ("prismatic", 1), ("l_joint", 1), ("l_gfirst", 1), ("l_glast", 1),
-              ("g_first", 1), ("g_last", 1), ("skip", 2), ("pairs", 2), ("t_meta", 2))
+              ("g_first", 1), ("g_last", 1), ("skip", 2), ("pairs", 2), ("t_meta", 2),
+              ("v_first", 1), ("v_last", 1), ("w_kind", 1), ("w_skip", 2))
 
 _STATES, _PIECES = 0, 1
 
@@ -105,13 +107,21 @@ def _i2(ints, k):
 
 @njit(cache=True, inline="always")
 def _unpack(f, i):
-    """Views of the packed model's fields, in the order of FLOAT_FIELDS then INT_FIELDS."""
+    """Views of the packed model's fields but the witness ones, in the order of FLOAT_FIELDS
+    then INT_FIELDS."""
     return (_f3(f, i, 0), _f2(f, i, 1), _f2(f, i, 2), _f1(f, i, 3), _f2(f, i, 4), _f1(f, i, 5),
             _f2(f, i, 6), _f1(f, i, 7), _f2(f, i, 8), _f3(f, i, 9), _f2(f, i, 10), _f2(f, i, 11),
             _f2(f, i, 12), _f1(f, i, 13), _f2(f, i, 14), _f1(f, i, 15), _f2(f, i, 16),
             _f2(f, i, 17), _f2(f, i, 18), _f2(f, i, 19),
             _i1(i, 0), _i1(i, 1), _i1(i, 2), _i1(i, 3), _i1(i, 4), _i1(i, 5), _i1(i, 6),
             _i2(i, 7), _i2(i, 8), _i2(i, 9))
+
+
+@njit(cache=True, inline="always")
+def _unpack_witness(f, i):
+    """The witness fields: v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip."""
+    return (_f2(f, i, 20), _f3(f, i, 21), _f2(f, i, 22), _i1(i, 10), _i1(i, 11), _i1(i, 12),
+            _i2(i, 13))
 
 
 @njit(cache=True, inline="always")
@@ -196,6 +206,48 @@ def _place(T, j, local, out):
 
 
 @njit(cache=True, inline="always")
+def _witness(T, row, l_joint, v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip):
+    """True if, at the state of joint transforms T, a surface point of a link flagged in
+    row lies strictly inside an obstacle: a certain collision (the link's surface crosses
+    the obstacle's), found without the exact layer. Witness points (v_local, in the joint
+    frames, link l's rows v_first[l]:v_last[l]) and obstacles (FCL's padded shapes exactly,
+    w_pose (O, 3, 4) world poses): w_kind 0 box (w_size half extents), 1 sphere (radius),
+    2 cylinder (radius, half length), 3 capsule (radius, half length), 4 halfspace
+    (normal w_pose[:, 2], inside where n.p < w_size[0]); w_skip (L, O) pairs never checked."""
+    p = np.empty(3)
+    inside = 1e-9
+    for l in range(v_first.shape[0]):
+        if not row[l]:
+            continue
+        for v in range(v_first[l], v_last[l]):
+            _place(T, l_joint[l], v_local[v], p)
+            for o in range(w_kind.shape[0]):
+                if w_skip[l, o]:
+                    continue
+                P, s, kind = w_pose[o], w_size[o], w_kind[o]
+                if kind == 4:
+                    if p[0] * P[0, 2] + p[1] * P[1, 2] + p[2] * P[2, 2] < s[0] - inside:
+                        return True
+                    continue
+                x0, x1, x2 = p[0] - P[0, 3], p[1] - P[1, 3], p[2] - P[2, 3]
+                a = x0 * P[0, 0] + x1 * P[1, 0] + x2 * P[2, 0]      # p in the obstacle's frame
+                b = x0 * P[0, 1] + x1 * P[1, 1] + x2 * P[2, 1]
+                c = x0 * P[0, 2] + x1 * P[1, 2] + x2 * P[2, 2]
+                if kind == 0:
+                    hit = abs(a) < s[0] - inside and abs(b) < s[1] - inside and abs(c) < s[2] - inside
+                elif kind == 1:
+                    hit = a * a + b * b + c * c < (s[0] - inside) ** 2
+                elif kind == 2:
+                    hit = abs(c) < s[1] - inside and a * a + b * b < (s[0] - inside) ** 2
+                else:
+                    e = max(abs(c) - s[1], 0.0)
+                    hit = a * a + b * b + e * e < (s[0] - inside) ** 2
+                if hit:
+                    return True
+    return False
+
+
+@njit(cache=True, inline="always")
 def _obstacle_gap(p, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d):
     """Lower bound on the distance from point p to bounded obstacle o (box, capsule or
     halfspace, by index in that order); <= 0 inside."""
@@ -258,7 +310,8 @@ def _place_once(T, j, first, last, local, out, stamp, k, state):
 
 
 @njit(cache=True)
-def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, out, flags):
+def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, out, flags,
+         witness):
     """The sphere test over many states, with failure flags (L + P,) per failing state:
     links that may touch the world, pairs that may touch.
 
@@ -286,6 +339,7 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
     (placement, axis, l_local, l_radius, g_local, g_radius, s_local, s_radius, box_c, box_r,
      box_h, cap_a, cap_b, cap_r, hs_n, hs_d, o_cull, l_sweep, t_grid, t_nodes, parent, prismatic,
      l_joint, l_gfirst, l_glast, g_first, g_last, skip, pairs, t_meta) = _unpack(floats, ints)
+    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _unpack_witness(floats, ints)
     J, L, G, S, P = parent.shape[0], l_joint.shape[0], g_first.shape[0], s_local.shape[0], pairs.shape[0]
     B, C = box_c.shape[0], cap_a.shape[0]
     O = B + C + hs_n.shape[0]
@@ -463,6 +517,9 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
             stack_s[top + 1], stack_w[top + 1] = s_par - w / 2, w / 2
             top += 2
             continue
+        if witness and _witness(T, row, l_joint, v_local, w_pose, w_size, v_first, v_last,
+                                w_kind, w_skip):
+            return -1, out, flags
         out[count, 0] = s_par
         out[count, 1] = w
         count += 1
@@ -483,7 +540,7 @@ def states_flags(Q, floats, ints, flags):
     that may touch (all zero: certainly free). Spheres are not grown."""
     none = np.empty(0)
     _run(_STATES, Q, none, none, none, none, 0, 0.0, np.zeros((0, 0)), floats, ints,
-         np.empty((0, 2)), flags)
+         np.empty((0, 2)), flags, False)
 
 
 @njit(cache=True)
@@ -496,8 +553,8 @@ def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_f
     points can move within the piece (sum over joints of the step times the sphere's sweep
     bound), links and pairs still clear by the gaps found at earlier pieces aside (`_run`).
     Writes the pieces it cannot clear to out (rows s, w) with their failure flags
-    and returns how many (0: the edge is free); -1 when an end is outside the limits and
-    -2 when out has fewer than n + 1 rows.
+    and returns how many (0: the edge is free); -1 when an end is outside the limits,
+    -2 when out has fewer than n + 1 rows and -3 at a certain collision (`_witness`).
     """
     max_dq = 0.0
     for k in range(qa.shape[0]):
@@ -512,8 +569,8 @@ def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_f
         stack_s[n - i] = i / n
         stack_w[n - i] = 0.5 / n
     count, _, _ = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n + 1, np.inf,
-                       sweep, floats, ints, out, out_flags)
-    return count
+                       sweep, floats, ints, out, out_flags, True)
+    return -3 if count < 0 else count
 
 
 @njit(cache=True)
@@ -531,7 +588,7 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, floats, ints):
     links, pairs = _i1(ints, 2).shape[0], _i2(ints, 8).shape[0]
     count, out, flags = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n, min_step,
                              sweep, floats, ints, np.empty((256, 2)),
-                             np.zeros((256, links + pairs), dtype=np.uint8))
+                             np.zeros((256, links + pairs), dtype=np.uint8), False)
     return out[:count], flags[:count]
 
 
@@ -662,3 +719,20 @@ def table_bounds(Q, floats, ints):
             if t_meta[p, 0]:
                 out[i, p] = _table_clearance(Q[i], t_meta[p], t_grid[p], t_nodes)
     return out
+
+
+
+@njit(cache=True)
+def first_witness(Q, flags, floats, ints):
+    """Index of the first state Q[i] (N, dof) with a certain collision (`_witness`) of a
+    link its flags row (L + P,) marks, or -1."""
+    (placement, axis, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, parent, prismatic,
+     l_joint, _, _, _, _, _, _, _) = _unpack(floats, ints)
+    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _unpack_witness(floats, ints)
+    T = np.empty((parent.shape[0], 3, 4))
+    for i in range(Q.shape[0]):
+        _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
+        if _witness(T, flags[i], l_joint, v_local, w_pose, w_size, v_first, v_last, w_kind,
+                    w_skip):
+            return i
+    return -1

@@ -44,9 +44,7 @@ def _mesh_geometry(shape: Shape):
     cached = _MESH_GEOMETRY.get(id(shape))
     if cached is None or cached[0] is not shape:
         if shape.convex:
-            import trimesh
-
-            hull = trimesh.Trimesh(shape.vertices, shape.faces, process=False).convex_hull
+            hull = mesh_hull(shape)
             faces = np.column_stack([np.full(len(hull.faces), 3), hull.faces]).ravel()
             geometry = fcl.Convex(np.asarray(hull.vertices, dtype=float), len(hull.faces), faces)
         else:
@@ -56,6 +54,21 @@ def _mesh_geometry(shape: Shape):
                                  np.asarray(shape.faces, dtype=np.int32))
             geometry.endModel()
         cached = _MESH_GEOMETRY[id(shape)] = (shape, geometry)
+    return cached[1]
+
+
+_HULLS: dict[int, tuple] = {}
+
+
+def mesh_hull(shape: Shape):
+    """The convex hull of a mesh shape (trimesh), built once per shape; its vertices are
+    vertices of the mesh."""
+    cached = _HULLS.get(id(shape))
+    if cached is None or cached[0] is not shape:
+        import trimesh
+
+        hull = trimesh.Trimesh(shape.vertices, shape.faces, process=False).convex_hull
+        cached = _HULLS[id(shape)] = (shape, hull)
     return cached[1]
 
 
@@ -80,3 +93,24 @@ def mesh_surface_points(shape: Shape, spacing: float) -> tuple[np.ndarray, float
         points.append(grid.reshape(-1, 3))
         slack = max(slack, float(edges[np.maximum(np.ceil(edges / spacing).astype(int), 1) == k].max()) / k)
     return np.vstack(points), slack
+
+
+def lowest(shape: Shape, R: np.ndarray, t: np.ndarray, n: np.ndarray) -> float:
+    """min of n . x over a robot shape placed at (R, t): its support in direction -n, for
+    distances to halfspaces and planes (python-fcl's distance to them crashes)."""
+    m = R.T @ n                                   # n in the shape's frame
+    base = float(n @ t)
+    if shape.kind == "mesh":                      # a linear function's minimum: at a hull vertex
+        return base + float((np.asarray(mesh_hull(shape).vertices) @ m).min())
+    if shape.kind == "box":
+        return base - float(np.abs(m) @ (np.asarray(shape.size) / 2))
+    if shape.kind == "sphere":
+        return base - shape.radius
+    radial = float(np.hypot(m[0], m[1]))
+    if shape.kind == "capsule":
+        return base - abs(m[2]) * shape.length / 2 - shape.radius
+    if shape.kind == "cylinder":
+        return base - abs(m[2]) * shape.length / 2 - shape.radius * radial
+    if shape.kind == "cone":                      # apex at +length/2, base disc at -length/2
+        return base + min(m[2] * shape.length / 2, -m[2] * shape.length / 2 - shape.radius * radial)
+    raise ValueError(f"no support function for shape kind {shape.kind!r}")

@@ -1,0 +1,185 @@
+"""Convex stand-ins for the exact layer: each robot mesh's convex hull, queried with coal.
+
+A hull contains its mesh, so a hull that is free is a mesh that is free, and a hull's
+distance bounds the mesh's from below. The Panda's collision meshes are within 0.4 mm of
+their hulls (link 6: 18 mm), and hull queries cost a few microseconds against tens to
+hundreds for a mesh BVH. coal, not python-fcl, answers them: python-fcl's (libccd) GJK
+distance between convex shapes stops up to 3 percent above the true distance, coal's with
+the duality-gap criterion within GJK_TOLERANCE of it.
+"""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+
+from collision.shapes import lowest, mesh_hull
+from worlds.model import Placed, Shape
+
+# coal's GJK stops when its duality gap (an upper bound on its distance error) is below this (m)
+GJK_TOLERANCE = 1e-9
+# taken off every lower bound (m): FCL, the authority, and coal differ by up to ~5e-7 m near
+# contact (FCL's own GJK against curved shapes is approximate)
+MARGIN = 2e-6
+
+
+def _coal_geometry(shape: Shape, grow: float = 0.0):
+    """coal geometry of a shape grown by `grow` the way collision/shapes.fcl_geometry grows
+    it (meshes: their convex hull, not grown); None for halfspaces and planes."""
+    kind = shape.kind
+    if kind == "box":
+        return coal.Box(*(s + 2 * grow for s in shape.size))
+    if kind == "sphere":
+        return coal.Sphere(shape.radius + grow)
+    if kind == "cylinder" or (kind == "cone" and grow > 0):
+        return coal.Cylinder(shape.radius + grow, shape.length + 2 * grow)
+    if kind == "capsule":
+        return coal.Capsule(shape.radius + grow, shape.length)
+    if kind == "cone":
+        return coal.Cone(shape.radius, shape.length)
+    if kind == "mesh":
+        hull = mesh_hull(shape)
+        vertices, triangles = coal.StdVec_Vec3s(), coal.StdVec_Triangle()
+        for v in np.asarray(hull.vertices, dtype=float):
+            vertices.append(v)
+        for a, b, c in hull.faces:
+            triangles.append(coal.Triangle(int(a), int(b), int(c)))
+        return coal.Convex(vertices, triangles)
+    return None
+
+
+def reach(shape: Shape) -> float:
+    """Radius of a sphere about a shape's origin that contains it."""
+    if shape.kind == "mesh":
+        return float(np.linalg.norm(np.asarray(shape.vertices), axis=1).max())
+    if shape.kind == "box":
+        return float(np.linalg.norm(shape.size) / 2)
+    if shape.kind == "sphere":
+        return float(shape.radius)
+    if shape.kind == "capsule":
+        return float(shape.length / 2 + shape.radius)
+    return float(np.hypot(shape.radius, shape.length / 2))      # cylinder, cone
+
+
+def _bounding_sphere(obstacle: Placed, grow: float) -> np.ndarray:
+    """(centre, radius) of a sphere around an obstacle grown by `grow` (infinite for
+    halfspaces and planes)."""
+    s, t = obstacle.shape, obstacle.pose[:3, 3]
+    if s.kind in ("halfspace", "plane"):
+        return np.array([0.0, 0.0, 0.0, np.inf])
+    if s.kind == "mesh":
+        v = np.asarray(s.vertices)
+        centre = 0.5 * (v.min(axis=0) + v.max(axis=0))
+        radius = float(np.linalg.norm(v - centre, axis=1).max())
+        return np.array([*(obstacle.pose[:3, :3] @ centre + t), radius])
+    return np.array([*t, reach(s) + 2 * grow])    # a grown box's corners: sqrt(3) grow out
+
+
+class Hulls:
+    """The robot geometries' convex stand-ins and the world as the checker pads it.
+
+    geometries: (shape, body) per robot geometry, in the checker's order; obstacles with
+    the padding; ignored (bodies, obstacles) bool: pairs never checked. Poses are set per
+    geometry with `place` before the queries."""
+
+    def __init__(self, geometries: list[tuple[Shape, int]], obstacles, padding: float,
+                 ignored: np.ndarray):
+        self._shapes = [shape for shape, _ in geometries]
+        self._bodies = [body for _, body in geometries]
+        self._geometry = [_coal_geometry(shape) for shape in self._shapes]
+        self._reach = np.array([reach(shape) for shape in self._shapes])
+        self._pose: list = [None] * len(geometries)         # coal.Transform3s per geometry
+        self._rt: list = [None] * len(geometries)            # (R, t) per geometry
+        self.padding = padding
+        self._ignored = ignored
+        self._obstacles = []        # (coal geometry or None, transform, padding left to subtract)
+        self._flat = {}             # halfspaces, planes: world normal, offset (padded), plane?
+        spheres = []
+        for k, o in enumerate(obstacles):
+            grows = o.shape.kind in ("box", "sphere", "cylinder", "capsule", "cone", "halfspace")
+            grow = padding if grows else 0.0
+            spheres.append(_bounding_sphere(o, grow))
+            if o.shape.kind in ("halfspace", "plane"):
+                n = o.pose[:3, :3] @ np.asarray(o.shape.normal, dtype=float)
+                self._flat[k] = (n, o.shape.offset + n @ o.pose[:3, 3] + grow, o.shape.kind == "plane")
+            self._obstacles.append((_coal_geometry(o.shape, grow),
+                                    coal.Transform3s(o.pose[:3, :3], o.pose[:3, 3]),
+                                    0.0 if grows else padding))
+        self._spheres = np.array(spheres).reshape(-1, 4)
+        self._distance_request = coal.DistanceRequest()
+        self._distance_request.gjk_convergence_criterion = coal.GJKConvergenceCriterion.DualityGap
+        self._distance_request.gjk_convergence_criterion_type = coal.GJKConvergenceCriterionType.Absolute
+        self._distance_request.gjk_tolerance = GJK_TOLERANCE
+        self._distance_result = coal.DistanceResult()
+        self._collision_request = coal.CollisionRequest()
+        self._collision_result = coal.CollisionResult()
+
+    def place(self, k: int, R: np.ndarray, t: np.ndarray) -> None:
+        self._rt[k] = (R, t)
+        self._pose[k] = coal.Transform3s(R, t)
+
+    def _pair(self, g1, T1, g2, T2) -> float:
+        self._distance_result.clear()
+        return coal.distance(g1, T1, g2, T2, self._distance_request, self._distance_result)
+
+    def flat_distance(self, k: int, o: int) -> float:
+        """Signed distance from robot geometry k (mesh or stand-in alike: the extremes of a
+        linear function over a mesh are at its hull's vertices) to halfspace or plane o."""
+        n, offset, plane = self._flat[o]
+        R, t = self._rt[k]
+        below = lowest(self._shapes[k], R, t, n) - offset
+        if not plane:
+            return below
+        above = offset + lowest(self._shapes[k], R, t, -n)          # offset - max n . x
+        return below if below > 0 else above if above > 0 else max(below, above)
+
+    def world_distance(self, k: int) -> float:
+        """Lower bound (m, padding subtracted; <= 0 in contact) on the distance from robot
+        geometry k to the world: obstacles nearest first by bounding spheres, until the next
+        one's bound exceeds the best distance found."""
+        b, t = self._bodies[k], self._rt[k][1]
+        bounds = np.linalg.norm(self._spheres[:, :3] - t, axis=1) - self._spheres[:, 3] - self._reach[k]
+        best = np.inf
+        for o in np.argsort(bounds):
+            if bounds[o] >= best:
+                break
+            if self._ignored[b, o]:
+                continue
+            geometry, pose, left = self._obstacles[o]
+            if geometry is None:
+                d = self.flat_distance(k, o)
+            else:
+                d = self._pair(self._geometry[k], self._pose[k], geometry, pose)
+            best = min(best, d - left)
+        return best - MARGIN
+
+    def pair_distance(self, a: int, b: int) -> float:
+        """Lower bound (m) on the distance between robot geometries a and b."""
+        return self._pair(self._geometry[a], self._pose[a], self._geometry[b], self._pose[b]) - MARGIN
+
+    def world_collides(self, k: int) -> bool:
+        """False if robot geometry k's stand-in is clear of the (padded) world, so the
+        geometry is too; True where it touches (the geometry may still be clear)."""
+        b, t = self._bodies[k], self._rt[k][1]
+        bounds = np.linalg.norm(self._spheres[:, :3] - t, axis=1) - self._spheres[:, 3] - self._reach[k]
+        for o in np.flatnonzero(bounds <= self.padding):
+            if self._ignored[b, o]:
+                continue
+            geometry, pose, left = self._obstacles[o]
+            if geometry is None:
+                if self.flat_distance(k, o) <= left:
+                    return True
+            elif left > 0:
+                if self._pair(self._geometry[k], self._pose[k], geometry, pose) <= left:
+                    return True
+            elif self._collide(self._geometry[k], self._pose[k], geometry, pose):
+                return True
+        return False
+
+    def pair_collides(self, a: int, b: int) -> bool:
+        """False if the stand-ins of robot geometries a and b are apart."""
+        return self._collide(self._geometry[a], self._pose[a], self._geometry[b], self._pose[b])
+
+    def _collide(self, g1, T1, g2, T2) -> bool:
+        self._collision_result.clear()
+        return bool(coal.collide(g1, T1, g2, T2, self._collision_request, self._collision_result))

@@ -1,0 +1,121 @@
+"""The shortcuts in front of exact FCL against independent checks.
+
+Witnesses (fast.first_witness): a robot surface point strictly inside a padded obstacle is a
+collision, so every state they reject must collide by a separate pairwise FCL check of the
+meshes against the padded primitives, for every obstacle kind they handle. Hulls: the convex
+hull distances the checker certifies edges with never exceed the mesh distances.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import fcl
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from collision import CollisionChecker, fast
+from dense_check import DenseChecker
+from worlds.model import Placed, Shape, World
+from worlds.moveit import moveit_world
+
+MBM = Path(__file__).resolve().parents[1].parent / "shared" / "mbm"
+pytestmark = pytest.mark.skipif(not MBM.is_dir(), reason=f"shared MotionBenchMaker data not found at {MBM}")
+PAD = 0.02
+
+
+def _pose(xyz, axis=None) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = xyz
+    if axis is not None:         # local z along axis
+        T[:3, :3] = pin.Quaternion.FromTwoVectors(np.array([0, 0, 1.0]), np.asarray(axis, float)
+                                                 ).toRotationMatrix()
+    return T
+
+
+OBSTACLES = (
+    Placed("box", Shape("box", size=(0.3, 0.2, 0.4)), _pose((0.5, 0.0, 0.4), (1, 1, 0))),
+    Placed("ball", Shape("sphere", radius=0.15), _pose((0.0, 0.5, 0.5))),
+    Placed("post", Shape("cylinder", radius=0.08, length=0.6), _pose((-0.4, -0.3, 0.5), (0, 1, 1))),
+    Placed("rail", Shape("capsule", radius=0.06, length=0.5), _pose((0.2, -0.5, 0.7), (1, 0, 0))),
+    Placed("ceiling", Shape("halfspace", normal=(0, 0, -1.0), offset=-1.1), np.eye(4)),
+)
+
+
+def _padded(o: Placed) -> fcl.CollisionObject:
+    s = o.shape
+    geometry = {"box": lambda: fcl.Box(*(np.asarray(s.size) + 2 * PAD)),
+                "sphere": lambda: fcl.Sphere(s.radius + PAD),
+                "cylinder": lambda: fcl.Cylinder(s.radius + PAD, s.length + 2 * PAD),
+                "capsule": lambda: fcl.Capsule(s.radius + PAD, s.length),
+                "halfspace": lambda: fcl.Halfspace(np.asarray(s.normal), s.offset + PAD)}[s.kind]()
+    return fcl.CollisionObject(geometry, fcl.Transform(o.pose[:3, :3], o.pose[:3, 3]))
+
+
+@pytest.fixture(scope="module")
+def panda():
+    bare = moveit_world(MBM / "panda" / "panda.urdf", MBM / "panda" / "panda.srdf")
+    world = World(name="witness", robot=bare.robot, obstacles=OBSTACLES, padding=PAD)
+    return world, CollisionChecker(world)
+
+
+def _states(checker, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return rng.uniform(checker.robot.lower, checker.robot.upper, (n, checker.robot.dof))
+
+
+def test_witnessed_states_collide_by_independent_fcl(panda):
+    world, checker = panda
+    dense = DenseChecker(World(name="robot only", robot=world.robot, obstacles=()))
+    padded = [_padded(o) for o in world.obstacles]
+    request = fcl.CollisionRequest()
+    every_link = np.ones((1, len(checker.bodies) + len(checker.checked_pairs)), dtype=np.uint8)
+    witnessed = {o.name: 0 for o in world.obstacles}
+    colliding = 0
+    for q in _states(checker, 600, seed=3):
+        dense._place(q)
+        hits = {o.name for o, obstacle in zip(world.obstacles, padded)
+                if any(fcl.collide(obj, obstacle, request, fcl.CollisionResult()) for obj in dense.objects)}
+        colliding += bool(hits)
+        if fast.first_witness(q[None, :], every_link, *checker._args) < 0:
+            continue
+        assert hits, f"witness without a collision at {q.tolist()}"
+        assert not checker.is_valid(q)
+        for name in hits:
+            witnessed[name] += 1
+    # the witnesses do find collisions, against every obstacle kind
+    assert all(witnessed.values()), witnessed
+    assert sum(witnessed.values()) >= 0.3 * colliding
+
+
+def test_validity_matches_independent_fcl(panda):
+    """Spheres, witnesses and hulls in front of FCL change no answer."""
+    world, checker = panda
+    dense = DenseChecker(World(name="robot only", robot=world.robot, obstacles=()))
+    padded = [_padded(o) for o in world.obstacles]
+    request = fcl.CollisionRequest()
+    answers = []
+    for q in _states(checker, 400, seed=4):
+        dense._place(q)
+        hit = any(fcl.collide(obj, obstacle, request, fcl.CollisionResult())
+                  for obj in dense.objects for obstacle in padded) or any(
+            fcl.collide(dense.objects[i], dense.objects[j], request, fcl.CollisionResult())
+            for i, j in dense.pairs)
+        assert checker.is_valid(q) == (not hit), q.tolist()
+        answers.append(hit)
+    assert 0.2 < np.mean(answers) < 0.8       # both answers are exercised
+
+
+def test_hull_distances_bound_mesh_distances(panda):
+    _, checker = panda
+    bodies, pairs = list(range(len(checker.bodies))), list(range(len(checker.checked_pairs)))
+    for q in _states(checker, 40, seed=5):
+        hull_world, hull_pairs = checker._body_clearances(q, bodies, pairs, exact=False)
+        mesh_world, mesh_pairs = checker._body_clearances(q, bodies, pairs, exact=True)
+        for b in bodies:
+            if mesh_world[b] > 0:
+                assert hull_world[b] <= mesh_world[b] + 1e-9
+        for p in pairs:
+            if mesh_pairs[p] > 0:
+                assert hull_pairs[p] <= mesh_pairs[p] + 1e-9
