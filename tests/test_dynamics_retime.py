@@ -11,6 +11,7 @@ import pinocchio as pin
 import pytest
 
 from dynamics import (CHECK_DT, Friction, RetimeMethod, check_torque, retime, slowed_down)
+from timing import TimingOptions, time_parameterize
 from timing.timeline import time_grid
 from timing.trajectory import Trajectory
 from worlds.errors import TorqueInfeasible
@@ -136,6 +137,28 @@ def test_a_path_is_timed_torque_feasible(model):
     assert out.method is RetimeMethod.TOPPRA and out.original is None
     assert out.trajectory.t[1] == pytest.approx(0.005)
     assert_fits(out.trajectory)
+
+
+@pytest.mark.parametrize("max_deviation", [0.0, 0.05])
+def test_toppra_is_shorter_than_the_trapezoidal_law_under_the_same_limits(model, max_deviation):
+    """Velocity, acceleration and effort limits: TOPP-RA with the torque constraint against
+    the trapezoidal law (stopping at the corners, or blending them) made torque-feasible the
+    only way it can be, by its smallest uniform slow-down, which loses time wherever the
+    torque does not bind. (With kinematic limits alone both are time-optimal along a
+    straight segment and tie: tests/test_verification.py.)"""
+    path = np.vstack([Q0, Q1, [0.2, 0.8]])
+    trapezoidal = time_parameterize(path, VLIM, ALIM, TimingOptions(
+        method="trapezoidal", max_deviation=max_deviation, dt=0.005))
+    slowed = retime(trapezoidal, model, EFFORT)          # no path: uniform slow-down only
+    assert slowed.method is RetimeMethod.TIME_SCALING and slowed.scale > 1.0
+    optimal = retime(path, model, EFFORT, velocity_limit=VLIM, acceleration_limit=ALIM, dt=0.005)
+    assert optimal.method is RetimeMethod.TOPPRA
+    for traj in (slowed.trajectory, optimal.trajectory):
+        assert_fits(traj)
+        t = time_grid(traj.duration, CHECK_DT)
+        assert (np.abs(traj(t, 1)) <= VLIM * (1 + 1e-6)).all()
+        assert (np.abs(traj(t, 2)) <= ALIM * (1 + 1e-6)).all()
+    assert optimal.trajectory.duration < 0.95 * slowed.trajectory.duration
 
 
 def test_feasible_trajectory_is_unchanged(model):
