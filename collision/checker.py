@@ -87,7 +87,6 @@ class CollisionChecker:
         self.padding = world.padding
         model = self.robot.model
         self._model = model
-        self._data = model.createData()
         self.bodies = _bodies(world)
         names = [b.name for b in self.bodies]
         ignored = set(self.robot.disabled_pairs | world.allowed_collisions)
@@ -116,6 +115,7 @@ class CollisionChecker:
                             self._sweep, *self._args)
         fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried)
         fast.first_witness(self._one_state, self._one_flags, *self._args)
+        self._place(q)
 
     # -- exact layer ------------------------------------------------------------------
 
@@ -162,34 +162,38 @@ class CollisionChecker:
         self._pair_hulled = [self._body_hulled[i] or self._body_hulled[j] for i, j in self.checked_pairs]
         self._request = fcl.CollisionRequest()
         self._placed: bytes | None = None              # the q (bytes) poses are computed at
-        self._poses: dict[int, list] = {}               # body: its geometries' world (R, t)
+        # per geometry: its joint and pose in the joint's frame; its world pose at q
+        model = self._model
+        self._geometry_frames = (
+            np.array([model.frames[self.bodies[b].frame].parentJoint for b in self._geom_body],
+                     dtype=np.int64),
+            np.array([(model.frames[self.bodies[b].frame].placement * local).homogeneous[:3]
+                      for b, local in zip(self._geom_body, self._geom_local)]).reshape(-1, 3, 4))
+        self._geometry_poses = np.empty((len(self._objects), 3, 4))
+        self._hull_placed = np.zeros(len(self.bodies), dtype=bool)
         self._fcl_placed = np.zeros(len(self.bodies), dtype=bool)
 
     def _place(self, q: np.ndarray, bodies=None, exact: bool = True) -> None:
-        """Forward kinematics at q and the poses of the given bodies' stand-ins (bodies
-        None: all), and of their FCL objects when `exact`; work already done for this q
-        is kept."""
-        model, data = self._model, self._data
-        key = np.ascontiguousarray(q, dtype=float).tobytes()
+        """The poses at q of the given bodies' stand-ins (bodies None: all), and of their
+        FCL objects when `exact`; work already done for this q is kept."""
+        q = np.array(q, dtype=float)        # writable float64: one kernel signature
+        key = q.tobytes()
         if key != self._placed:
             self._placed = key
-            pin.forwardKinematics(model, data, q)
-            self._poses.clear()
+            fast.geometry_poses(q, *self._chain, *self._geometry_frames, self._geometry_poses)
+            self._hull_placed[:] = False
             self._fcl_placed[:] = False
+        poses = self._geometry_poses
         for b in range(len(self.bodies)) if bodies is None else bodies:
-            poses = self._poses.get(b)
-            if poses is None:
-                pin.updateFramePlacement(model, data, self.bodies[b].frame)
-                frame = data.oMf[self.bodies[b].frame]
-                poses = self._poses[b] = [(M.rotation, M.translation) for M in
-                                          (frame * self._geom_local[k] for k in self._body_objects[b])]
-                for k, (R, t) in zip(self._body_objects[b], poses):
-                    self._hulls.place(k, R, t)
+            if not self._hull_placed[b]:
+                self._hull_placed[b] = True
+                for k in self._body_objects[b]:
+                    self._hulls.place(k, poses[k, :, :3], poses[k, :, 3])
             if exact and not self._fcl_placed[b]:
                 self._fcl_placed[b] = True
-                for k, (R, t) in zip(self._body_objects[b], poses):
-                    self._objects[k].setRotation(R)
-                    self._objects[k].setTranslation(t)
+                for k in self._body_objects[b]:
+                    self._objects[k].setRotation(poses[k, :, :3])
+                    self._objects[k].setTranslation(poses[k, :, 3])
 
     def _involved(self, bodies, pairs):
         """The bodies a query over these bodies and checked-pair indices touches (None: all)."""

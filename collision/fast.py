@@ -736,3 +736,18 @@ def first_witness(Q, flags, floats, ints):
                     w_skip):
             return i
     return -1
+
+
+@njit(cache=True)
+def geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, out):
+    """out[k] (3, 4) = world pose at q of robot geometry k, g_local[k] (3, 4) its pose in
+    the frame of joint g_joint[k]."""
+    T = np.empty((parent.shape[0], 3, 4))
+    _joint_transforms(q, parent, placement, axis, prismatic, T)
+    for k in range(g_joint.shape[0]):
+        A, L, X = T[g_joint[k]], g_local[k], out[k]
+        for i in range(3):
+            a0, a1, a2 = A[i, 0], A[i, 1], A[i, 2]
+            for c in range(4):
+                X[i, c] = a0 * L[0, c] + a1 * L[1, c] + a2 * L[2, c]
+            X[i, 3] += A[i, 3]

@@ -189,7 +189,7 @@ def _new_setup(checker: CollisionChecker, options: PlannerOptions) -> _Setup:
     si.setup()
     spec = PLANNERS[options.type]
     planner = spec.cls(si)
-    for key, value in options.params.items():
+    for key, value in {**spec.defaults, **options.params}.items():
         setter, kind = spec.params[key]
         getattr(planner, setter)(kind(value))
     return _Setup(checker=checker, si=si, planner=planner, validator=validator,

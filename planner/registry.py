@@ -6,7 +6,7 @@ Each parameter maps to the planner's OMPL setter (OMPL's ParamSet is not usable 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ompl import geometric as og
 
@@ -15,12 +15,14 @@ from ompl import geometric as og
 class PlannerSpec:
     """An OMPL planner: its class name, whether it optimizes path length (and then uses its
     whole time limit unless told to stop on the first solution), its parameters as
-    {request name: (OMPL setter, type)}, and whether its roadmap serves many queries."""
+    {request name: (OMPL setter, type)}, whether its roadmap serves many queries, and the
+    parameter values zenplan sets where OMPL's defaults serve arms badly."""
 
     ompl_class: str
     optimizing: bool
     params: dict[str, tuple[str, type]]
     multi_query: bool = False
+    defaults: dict[str, float] = field(default_factory=dict)
 
     @property
     def cls(self):
@@ -43,7 +45,10 @@ PLANNERS: dict[str, PlannerSpec] = {
                        multi_query=True),
     "prmstar": PlannerSpec("PRMstar", True, {}, multi_query=True),
     "rrt": PlannerSpec("RRT", False, {**_RANGE, **_GOAL_BIAS}),
-    "rrtconnect": PlannerSpec("RRTConnect", False, dict(_RANGE)),
+    # OMPL's range, a fifth of the joint space's extent (2.6 rad on the Panda), makes long
+    # extensions that mostly collide in clutter: 1 rad cut the 95th percentile of planning
+    # time on the 300 MBM problems from 0.67 s to 0.16 s (median unchanged)
+    "rrtconnect": PlannerSpec("RRTConnect", False, dict(_RANGE), defaults={"range": 1.0}),
     "rrtstar": PlannerSpec("RRTstar", True, _RRTSTAR),
     "informed_rrtstar": PlannerSpec("InformedRRTstar", True, _RRTSTAR),
     "sorrtstar": PlannerSpec("SORRTstar", True, _RRTSTAR),
