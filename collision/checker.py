@@ -180,7 +180,9 @@ class CollisionChecker:
         key = q.tobytes()
         if key != self._placed:
             self._placed = key
-            fast.geometry_poses(q, *self._chain, *self._geometry_frames, self._geometry_poses)
+            hulls = self._hulls
+            fast.geometry_poses(q, *self._chain, *self._geometry_frames, hulls.spheres, hulls.reach,
+                                hulls.skip, self._geometry_poses, hulls.bounds)
             self._hull_placed[:] = False
             self._fcl_placed[:] = False
         poses = self._geometry_poses

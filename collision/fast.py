@@ -739,9 +739,12 @@ def first_witness(Q, flags, floats, ints):
 
 
 @njit(cache=True)
-def geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, out):
+def geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, o_spheres, g_reach,
+                   g_skip, out, bounds):
     """out[k] (3, 4) = world pose at q of robot geometry k, g_local[k] (3, 4) its pose in
-    the frame of joint g_joint[k]."""
+    the frame of joint g_joint[k]; bounds[k, o] = a lower bound on its distance to obstacle
+    o from bounding spheres (o_spheres (O, 4) centre and radius, g_reach[k] the geometry's
+    radius about its origin), inf where g_skip[k, o]."""
     T = np.empty((parent.shape[0], 3, 4))
     _joint_transforms(q, parent, placement, axis, prismatic, T)
     for k in range(g_joint.shape[0]):
@@ -751,3 +754,9 @@ def geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, out)
             for c in range(4):
                 X[i, c] = a0 * L[0, c] + a1 * L[1, c] + a2 * L[2, c]
             X[i, 3] += A[i, 3]
+        for o in range(o_spheres.shape[0]):
+            if g_skip[k, o]:
+                bounds[k, o] = np.inf
+            else:
+                bounds[k, o] = (np.sqrt((X[0, 3] - o_spheres[o, 0]) ** 2 + (X[1, 3] - o_spheres[o, 1]) ** 2
+                                        + (X[2, 3] - o_spheres[o, 2]) ** 2) - o_spheres[o, 3] - g_reach[k])

@@ -80,18 +80,18 @@ class Hulls:
 
     geometries: (shape, body) per robot geometry, in the checker's order; obstacles with
     the padding; ignored (bodies, obstacles) bool: pairs never checked. Poses are set per
-    geometry with `place` before the queries."""
+    geometry with `place`, and `bounds` for all, before the queries (fast.geometry_poses
+    computes both)."""
 
     def __init__(self, geometries: list[tuple[Shape, int]], obstacles, padding: float,
                  ignored: np.ndarray):
         self._shapes = [shape for shape, _ in geometries]
         self._bodies = [body for _, body in geometries]
         self._geometry = [_coal_geometry(shape) for shape in self._shapes]
-        self._reach = np.array([reach(shape) for shape in self._shapes])
+        self.reach = np.array([reach(shape) for shape in self._shapes])
         self._pose: list = [None] * len(geometries)         # coal.Transform3s per geometry
         self._rt: list = [None] * len(geometries)            # (R, t) per geometry
         self.padding = padding
-        self._ignored = ignored
         self._obstacles = []        # (coal geometry or None, transform, padding left to subtract)
         self._flat = {}             # halfspaces, planes: world normal, offset (padded), plane?
         spheres = []
@@ -105,7 +105,12 @@ class Hulls:
             self._obstacles.append((_coal_geometry(o.shape, grow),
                                     coal.Transform3s(o.pose[:3, :3], o.pose[:3, 3]),
                                     0.0 if grows else padding))
-        self._spheres = np.array(spheres).reshape(-1, 4)
+        self.spheres = np.array(spheres).reshape(-1, 4)
+        # per geometry and obstacle: never checked; and (set with the poses, see `place`) the
+        # lower bound on their distance from the bounding spheres, inf where never checked
+        self.skip = np.ascontiguousarray(ignored[self._bodies].astype(np.uint8)).reshape(
+            len(geometries), len(obstacles))
+        self.bounds = np.full((len(geometries), len(obstacles)), np.inf)
         self._distance_request = coal.DistanceRequest()
         self._distance_request.gjk_convergence_criterion = coal.GJKConvergenceCriterion.DualityGap
         self._distance_request.gjk_convergence_criterion_type = coal.GJKConvergenceCriterionType.Absolute
@@ -137,14 +142,11 @@ class Hulls:
         """Lower bound (m, padding subtracted; <= 0 in contact) on the distance from robot
         geometry k to the world: obstacles nearest first by bounding spheres, until the next
         one's bound exceeds the best distance found."""
-        b, t = self._bodies[k], self._rt[k][1]
-        bounds = np.linalg.norm(self._spheres[:, :3] - t, axis=1) - self._spheres[:, 3] - self._reach[k]
+        bounds = self.bounds[k]
         best = np.inf
         for o in np.argsort(bounds):
             if bounds[o] >= best:
                 break
-            if self._ignored[b, o]:
-                continue
             geometry, pose, left = self._obstacles[o]
             if geometry is None:
                 d = self.flat_distance(k, o)
@@ -160,11 +162,7 @@ class Hulls:
     def world_collides(self, k: int) -> bool:
         """False if robot geometry k's stand-in is clear of the (padded) world, so the
         geometry is too; True where it touches (the geometry may still be clear)."""
-        b, t = self._bodies[k], self._rt[k][1]
-        bounds = np.linalg.norm(self._spheres[:, :3] - t, axis=1) - self._spheres[:, 3] - self._reach[k]
-        for o in np.flatnonzero(bounds <= self.padding):
-            if self._ignored[b, o]:
-                continue
+        for o in np.flatnonzero(self.bounds[k] <= self.padding):
             geometry, pose, left = self._obstacles[o]
             if geometry is None:
                 if self.flat_distance(k, o) <= left:
