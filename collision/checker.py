@@ -113,7 +113,7 @@ class CollisionChecker:
         qb[0] += 1e-3
         fast.edge_uncertain(q, qb, np.array([0.5]), np.array([0.5]), SPHERE_MIN_STEP,
                             self._sweep, *self._args)
-        fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried)
+        fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried, 1.0)
         fast.first_witness(self._one_state, self._one_flags, *self._args)
         self._place(q)
 
@@ -563,25 +563,38 @@ class CollisionChecker:
         """Half-width (edge parameter) of the interval around state t that the clearances
         there certify for the given bodies and checked pairs (<= 0 in contact): hull
         distances, and exact ones for the bodies and pairs whose hulls certify less than
-        `least`."""
-        parent, placement, axis, prismatic = self._chain
+        `least`. The motion bounds hold within a span sized from the speeds at t (a
+        distance d certifies min(span, d / bound) either side)."""
         q = qa + t * (qb - qa)
-        g = fast.link_motion(q, dq, parent, placement, axis, prismatic, *self._links[:3],
-                             self._carried)
         world, close = self._body_clearances(q, bodies, pairs, exact=False)
-        world = {b: d / max(g[b, 0], 1e-12) for b, d in world.items()}
-        close = {p: d / max(g[i, c] + g[j, c], 1e-12)
-                 for p, d in close.items()
-                 for (i, j), c in [(self.checked_pairs[p], self._pair_joint[p])]}
-        short = [b for b, a in world.items() if a < least and self._body_hulled[b]]
-        short_pairs = [p for p, a in close.items() if a < least and self._pair_hulled[p]]
+        advance = self._advances(q, dq, world, close)
+        short = [b for b in world if advance[("b", b)] < least and self._body_hulled[b]]
+        short_pairs = [p for p in close if advance[("p", p)] < least and self._pair_hulled[p]]
         if short or short_pairs:
-            exact, exact_close = self._body_clearances(q, short, short_pairs, exact=True)
-            world.update({b: d / max(g[b, 0], 1e-12) for b, d in exact.items()})
-            close.update({p: d / max(g[i, c] + g[j, c], 1e-12)
-                          for p, d in exact_close.items()
-                          for (i, j), c in [(self.checked_pairs[p], self._pair_joint[p])]})
-        return min([*world.values(), *close.values()], default=np.inf)
+            advance.update(self._advances(q, dq, *self._body_clearances(q, short, short_pairs,
+                                                                          exact=True)))
+        return min(advance.values(), default=np.inf)
+
+    def _motion(self, q, dq, span: float) -> np.ndarray:
+        return fast.link_motion(q, dq, *self._chain, *self._links[:3], self._carried, span)
+
+    def _rates(self, g: np.ndarray, world: dict, close: dict) -> dict:
+        """{("b", body) or ("p", pair): m per unit of edge parameter} from link_motion g."""
+        rates = {("b", b): max(g[b, 0], 1e-12) for b in world}
+        for p in close:
+            (i, j), c = self.checked_pairs[p], self._pair_joint[p]
+            rates[("p", p)] = max(g[i, c] + g[j, c], 1e-12)
+        return rates
+
+    def _advances(self, q, dq, world: dict, close: dict) -> dict:
+        """{("b", body) or ("p", pair): the half-width its clearance certifies around q}: the
+        speed bounds at q give the half-width `span` the clearances could reach, and within
+        that span the bounds that hold there certify min(span, d / bound)."""
+        d = {**{("b", b): v for b, v in world.items()}, **{("p", p): v for p, v in close.items()}}
+        rates = self._rates(self._motion(q, dq, 0.0), world, close)
+        span = max([max(d[k], 0.0) / r for k, r in rates.items()], default=0.0)
+        rates = self._rates(self._motion(q, dq, span), world, close)
+        return {k: min(span, d[k] / r) if d[k] > 0 else d[k] / r for k, r in rates.items()}
 
     def check_path(self, path: np.ndarray) -> bool:
         """True if every edge of a (N, dof) waypoint path is free."""

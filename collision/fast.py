@@ -593,15 +593,16 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, floats, ints):
 
 
 @njit(cache=True)
-def link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_radius, carried):
+def link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_radius, carried,
+                span):
     """(L, J): how far any point of each link moves, per unit of edge parameter along the
-    joint velocity dq (|qb - qa|) around the state q, through the joints deeper than c
-    (column c; column 0: every joint).
+    joint velocity dq (|qb - qa|), anywhere within `span` (edge parameter) of the state q,
+    through the joints deeper than c (column c; column 0: every joint).
 
     Joint j moves a point by at most |dq_j| times its distance to j's axis; that distance is
     measured at q (the link's bounding sphere) plus what the deeper joints can move the
-    point (rotation about j and motion above j keep it). carried (L, J) uint8: joint j
-    moves link l. Tighter than the sweep bounds near the start state of the bound.
+    point within the span (rotation about j and motion above j keep it). carried (L, J)
+    uint8: joint j moves link l. span 0 gives the speed bound at q alone.
     """
     J, L = parent.shape[0], l_joint.shape[0]
     T = np.empty((J, 3, 4))
@@ -624,7 +625,7 @@ def link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_r
                 v0, v1, v2 = center[0] - T[j, 0, 3], center[1] - T[j, 1, 3], center[2] - T[j, 2, 3]
                 along = v0 * a0 + v1 * a1 + v2 * a2
                 r0, r1, r2 = v0 - along * a0, v1 - along * a1, v2 - along * a2
-                reach = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) + l_radius[l] + deeper
+                reach = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) + l_radius[l] + span * deeper
             deeper += dq[j - 1] * reach
         out[l, 0] = deeper
     return out

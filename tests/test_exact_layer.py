@@ -119,3 +119,37 @@ def test_hull_distances_bound_mesh_distances(panda):
         for p in pairs:
             if mesh_pairs[p] > 0:
                 assert hull_pairs[p] <= mesh_pairs[p] + 1e-9
+
+
+def test_motion_bound_holds_within_its_span(panda):
+    """fast.link_motion(span): between any two states within `span` (edge parameter) of q,
+    no surface point of a link moves further than the bound times their distance, in the
+    world (column 0) and relative to the frame of a deeper joint (the pair columns); by
+    pinocchio's kinematics at hull vertices."""
+    world, checker = panda
+    model, data = checker._model, checker._model.createData()
+    joints = [model.frames[body.frame].parentJoint for body in checker.bodies]
+    points = [checker._witness_arrays()["v_local"][a:b] for a, b in
+              zip(checker._witness_arrays()["v_first"], checker._witness_arrays()["v_last"])]
+    rng = np.random.default_rng(7)
+    lower, upper = checker.robot.lower, checker.robot.upper
+    for _ in range(30):
+        qa, qb = rng.uniform(lower, upper), rng.uniform(lower, upper)
+        t, span = rng.uniform(0.2, 0.8), rng.choice([0.0, 0.05, 0.5])
+        g = fast.link_motion(qa + t * (qb - qa), np.abs(qb - qa), *checker._chain,
+                             *checker._links[:3], checker._carried, float(span))
+        s = t + span * np.array([-1.0, -0.3, 0.4, 1.0]) if span else np.array([t, t + 1e-6])
+        placed = []
+        for si in s:
+            pin.forwardKinematics(model, data, qa + si * (qb - qa))
+            placed.append([data.oMi[j].copy() for j in range(model.njoints)])
+        for l, (j, p) in enumerate(zip(joints, points)):
+            for c in (0, 2, 5):                # the world, and frames of joints 2 and 5
+                if c and not checker._carried[l, c]:
+                    continue
+                for a in range(len(s)):
+                    for b in range(a + 1, len(s)):
+                        A = placed[a][c].inverse() * placed[a][j] if c else placed[a][j]
+                        B = placed[b][c].inverse() * placed[b][j] if c else placed[b][j]
+                        moved = np.linalg.norm((A.rotation - B.rotation) @ p.T + (A.translation - B.translation)[:, None], axis=0).max()
+                        assert moved <= g[l, c] * abs(s[b] - s[a]) * (1 + 1e-6) + 1e-12, (l, c, span)
