@@ -554,7 +554,8 @@ def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_f
     bound), links and pairs still clear by the gaps found at earlier pieces aside (`_run`).
     Writes the pieces it cannot clear to out (rows s, w) with their failure flags
     and returns how many (0: the edge is free); -1 when an end is outside the limits,
-    -2 when out has fewer than n + 1 rows and -3 at a certain collision (`_witness`).
+    -2 when out has fewer than n + 1 rows and -3 at a certain collision (`_witness`, at a
+    few probe states first, then at the pieces in order).
     """
     max_dq = 0.0
     for k in range(qa.shape[0]):
@@ -564,6 +565,14 @@ def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_f
     n = max(int(np.ceil(max_dq / resolution)), 1)
     if n + 1 > out.shape[0]:
         return -2
+    # probes: the states at s = 1/2, 1, 1/4, 3/4 alone (pieces of no width), for a certain
+    # collision before the scan; in clutter they find most colliding edges' collisions
+    probe_s = np.array([0.75, 0.25, 1.0, 0.5])            # popped from the end
+    count, _, _ = _run(_PIECES, np.empty((0, 0)), qa, qb, probe_s, np.zeros(4), 4, np.inf,
+                       sweep, floats, ints, np.empty((4, 2)),
+                       np.empty((4, out_flags.shape[1]), dtype=np.uint8), True)
+    if count < 0:
+        return -3
     stack_s, stack_w = np.empty(n + 1), np.empty(n + 1)
     for i in range(n + 1):
         stack_s[n - i] = i / n
