@@ -115,6 +115,7 @@ class CollisionChecker:
                             self._sweep, *self._args)
         fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried, 1.0)
         fast.first_witness(self._one_state, self._one_flags, *self._args)
+        fast.separated(self._one_state, self._one_flags, *self._args)
         self._place(q)
 
     # -- exact layer ------------------------------------------------------------------
@@ -370,8 +371,10 @@ class CollisionChecker:
 
     def _witness_arrays(self) -> dict:
         """Surface points of the bodies (mesh hull vertices, box corners) and the obstacles
-        FCL holds as bounded primitives, as the packed witness fields (fast._witness): a
-        surface point strictly inside an obstacle proves a collision without the exact layer."""
+        FCL holds as bounded primitives, as the packed witness fields: a surface point
+        strictly inside an obstacle proves a collision without the exact layer
+        (fast._witness), a plane between an obstacle and the points' hull its absence
+        (fast.separated)."""
         model = self._model
         v_first, v_last, v_local = [], [], []
         for body in self.bodies:
@@ -403,7 +406,11 @@ class CollisionChecker:
             poses.append(pose)
             sizes.append(np.asarray(size, dtype=float))
             columns.append(k)
+        spanned = [all(g.shape.kind in ("mesh", "box") for g in body.geometries) for body in self.bodies]
+        listed = [all(self._ignored[b, k] or k in columns for k in range(len(self.world.obstacles)))
+                  for b in range(len(self.bodies))]
         return dict(v_first=np.array(v_first), v_last=np.array(v_last),
+                    v_whole=np.array([a and b for a, b in zip(spanned, listed)], dtype=np.int64),
                     v_local=np.array(v_local).reshape(-1, 3), w_kind=np.array(kinds, dtype=np.int64),
                     w_pose=np.array(poses).reshape(-1, 3, 4), w_size=np.array(sizes).reshape(-1, 3),
                     w_skip=self._ignored[:, columns].reshape(len(self.bodies), len(columns)))
@@ -486,6 +493,8 @@ class CollisionChecker:
             return True
         if fast.first_witness(self._one_state, self._one_flags, *self._args) >= 0:
             return False
+        if fast.separated(self._one_state, self._one_flags, *self._args)[0]:
+            return True
         return not self._exact_collides(q, *self._split(flags))
 
     def check_states(self, Q: np.ndarray) -> np.ndarray:
@@ -495,8 +504,9 @@ class CollisionChecker:
         flags = np.empty((len(Q), len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
         fast.states_flags(Q, *self._args, flags)
         for i in np.flatnonzero(ok & flags.any(axis=1)):
-            ok[i] = (fast.first_witness(Q[i:i + 1], flags[i:i + 1], *self._args) < 0
-                     and not self._exact_collides(Q[i], *self._split(flags[i])))
+            ok[i] = fast.first_witness(Q[i:i + 1], flags[i:i + 1], *self._args) < 0 and (
+                fast.separated(Q[i:i + 1], flags[i:i + 1], *self._args)[0]
+                or not self._exact_collides(Q[i], *self._split(flags[i])))
         return ok
 
     def _split(self, flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -520,9 +530,13 @@ class CollisionChecker:
         if count <= 0:      # free, or an end outside the limits, or a certain collision
             return count == 0
         pieces, flags = self._pieces[:count].copy(), self._piece_flags[:count].copy()
-        # reject early: exact collision at the centre of any piece the spheres left
-        for k in _bisection_order(len(pieces)):
-            if self._exact_collides(qa + pieces[k, 0] * (qb - qa), *self._split(flags[k])):
+        # reject early: exact collision at the centre of any piece the spheres left (where
+        # no separating plane shows the world apart)
+        order = _bisection_order(len(pieces))
+        centres = qa + pieces[order, 0][:, None] * (qb - qa)
+        apart = fast.separated(centres, flags[order], *self._args)
+        for k, q, free in zip(order, centres, apart):
+            if not free and self._exact_collides(q, *self._split(flags[k])):
                 return False
         if np.array_equal(qa, qb):     # one state, and its exact check passed
             return True

@@ -48,7 +48,7 @@ FLOAT_FIELDS = (("placement", 3), ("axis", 2), ("l_local", 2), ("l_radius", 1), 
                 ("w_pose", 3), ("w_size", 2))
 INT_FIELDS = (("parent", 1), ("prismatic", 1), ("l_joint", 1), ("l_gfirst", 1), ("l_glast", 1),
               ("g_first", 1), ("g_last", 1), ("skip", 2), ("pairs", 2), ("t_meta", 2),
-              ("v_first", 1), ("v_last", 1), ("w_kind", 1), ("w_skip", 2))
+              ("v_first", 1), ("v_last", 1), ("w_kind", 1), ("w_skip", 2), ("v_whole", 1))
 
 _STATES, _PIECES = 0, 1
 
@@ -122,6 +122,14 @@ def _unpack_witness(f, i):
     """The witness fields: v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip."""
     return (_f2(f, i, 20), _f3(f, i, 21), _f2(f, i, 22), _i1(i, 10), _i1(i, 11), _i1(i, 12),
             _i2(i, 13))
+
+
+@njit(cache=True, inline="always")
+def _unpack_whole(i):
+    """v_whole (L,): 1 where the link's surface points span its geometry (meshes' hull
+    vertices, boxes' corners; no curved primitives), so that their hull contains the link,
+    and every obstacle it is checked against is among the witness obstacles."""
+    return _i1(i, 14)
 
 
 @njit(cache=True, inline="always")
@@ -770,3 +778,120 @@ def geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, o_sp
             else:
                 bounds[k, o] = (np.sqrt((X[0, 3] - o_spheres[o, 0]) ** 2 + (X[1, 3] - o_spheres[o, 1]) ** 2
                                         + (X[2, 3] - o_spheres[o, 2]) ** 2) - o_spheres[o, 3] - g_reach[k])
+
+
+@njit(cache=True, inline="always")
+def _lowest(T, j, v_local, first, last, n):
+    """min over the placed points v_local[first:last] (joint j's frame) of n . x."""
+    # n in joint j's frame: one rotation instead of placing every point
+    m0 = T[j, 0, 0] * n[0] + T[j, 1, 0] * n[1] + T[j, 2, 0] * n[2]
+    m1 = T[j, 0, 1] * n[0] + T[j, 1, 1] * n[1] + T[j, 2, 1] * n[2]
+    m2 = T[j, 0, 2] * n[0] + T[j, 1, 2] * n[1] + T[j, 2, 2] * n[2]
+    low = np.inf
+    for v in range(first, last):
+        low = min(low, m0 * v_local[v, 0] + m1 * v_local[v, 1] + m2 * v_local[v, 2])
+    return low + T[j, 0, 3] * n[0] + T[j, 1, 3] * n[1] + T[j, 2, 3] * n[2]
+
+
+@njit(cache=True, inline="always")
+def _plane_gap(T, j, v_local, first, last, P, s, kind, n):
+    """min of n . x over the link's points minus max of n . y over obstacle (P, s, kind):
+    for a unit n, a lower bound on their distance (a separating plane when > 0)."""
+    na = n[0] * P[0, 2] + n[1] * P[1, 2] + n[2] * P[2, 2]          # along the local z axis
+    top = n[0] * P[0, 3] + n[1] * P[1, 3] + n[2] * P[2, 3]
+    if kind == 0:
+        for i in range(3):
+            top += abs(n[0] * P[0, i] + n[1] * P[1, i] + n[2] * P[2, i]) * s[i]
+    elif kind == 1:
+        top += s[0]
+    elif kind == 2:
+        top += abs(na) * s[1] + s[0] * np.sqrt(max(1.0 - na * na, 0.0))
+    else:
+        top += abs(na) * s[1] + s[0]
+    return _lowest(T, j, v_local, first, last, n) - top
+
+
+@njit(cache=True, inline="always")
+def _separation(T, l, o, l_joint, lcenter, v_local, v_first, v_last, w_pose, w_size, w_kind):
+    """A lower bound on the distance from link l's points' hull to obstacle o: the best of a
+    few separating-plane gaps (the direction from the obstacle's nearest point to the link's
+    centre; for boxes also their face normals); exact for halfspaces."""
+    P, s, kind = w_pose[o], w_size[o], w_kind[o]
+    j, first, last = l_joint[l], v_first[l], v_last[l]
+    n = np.empty(3)
+    if kind == 4:
+        n[0], n[1], n[2] = P[0, 2], P[1, 2], P[2, 2]
+        return _lowest(T, j, v_local, first, last, n) - s[0]
+    x0, x1, x2 = lcenter[0] - P[0, 3], lcenter[1] - P[1, 3], lcenter[2] - P[2, 3]
+    a = x0 * P[0, 0] + x1 * P[1, 0] + x2 * P[2, 0]          # the centre in the obstacle's frame
+    b = x0 * P[0, 1] + x1 * P[1, 1] + x2 * P[2, 1]
+    c = x0 * P[0, 2] + x1 * P[1, 2] + x2 * P[2, 2]
+    # the obstacle's nearest point to the centre (local), for the direction from it
+    if kind == 0:
+        na, nb, nc = a - min(max(a, -s[0]), s[0]), b - min(max(b, -s[1]), s[1]), c - min(max(c, -s[2]), s[2])
+    elif kind == 1:
+        na, nb, nc = a, b, c
+    else:
+        radial = np.sqrt(a * a + b * b)
+        cc = min(max(c, -s[1]), s[1])
+        if kind == 2 and radial > s[0]:
+            na, nb, nc = a - a / radial * s[0], b - b / radial * s[0], c - cc
+        elif kind == 2:
+            na, nb, nc = 0.0, 0.0, c - cc
+        else:
+            na, nb, nc = a, b, c - cc
+    best = -np.inf
+    norm = np.sqrt(na * na + nb * nb + nc * nc)
+    if norm > 0:
+        for i in range(3):
+            n[i] = (P[i, 0] * na + P[i, 1] * nb + P[i, 2] * nc) / norm
+        best = _plane_gap(T, j, v_local, first, last, P, s, kind, n)
+    if kind == 0:
+        for i in range(3):
+            side = a if i == 0 else b if i == 1 else c
+            sign = 1.0 if side >= 0 else -1.0
+            for k in range(3):
+                n[k] = sign * P[k, i]
+            best = max(best, _plane_gap(T, j, v_local, first, last, P, s, kind, n))
+    return best
+
+
+@njit(cache=True)
+def separated(Q, flags, floats, ints):
+    """(N,) uint8: 1 where, at state Q[i] (N, dof), a separating plane parts every link its
+    flags row (L + P,) marks from every obstacle (so it touches none), no link pair is
+    marked and every marked link's points span it (v_whole); 0: undecided."""
+    (placement, axis, l_local, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, parent,
+     prismatic, l_joint, _, _, _, _, _, _, _) = _unpack(floats, ints)
+    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _unpack_witness(floats, ints)
+    v_whole = _unpack_whole(ints)
+    L = l_joint.shape[0]
+    out = np.zeros(Q.shape[0], dtype=np.uint8)
+    T = np.empty((parent.shape[0], 3, 4))
+    center = np.empty(3)
+    for i in range(Q.shape[0]):
+        row = flags[i]
+        ok = True
+        for p in range(L, row.shape[0]):
+            if row[p]:
+                ok = False
+                break
+        for l in range(L):
+            if row[l] and not v_whole[l]:
+                ok = False
+        if not ok:
+            continue
+        _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
+        for l in range(L):
+            if not row[l]:
+                continue
+            _place(T, l_joint[l], l_local[l], center)
+            for o in range(w_kind.shape[0]):
+                if not w_skip[l, o] and _separation(T, l, o, l_joint, center, v_local, v_first,
+                                                    v_last, w_pose, w_size, w_kind) <= 0.0:
+                    ok = False
+                    break
+            if not ok:
+                break
+        out[i] = ok
+    return out

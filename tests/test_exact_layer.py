@@ -89,6 +89,30 @@ def test_witnessed_states_collide_by_independent_fcl(panda):
     assert sum(witnessed.values()) >= 0.3 * colliding
 
 
+def test_separated_states_are_apart_by_independent_fcl(panda):
+    """fast.separated: a plane between every obstacle and a link's hull vertices means the
+    link touches no (padded) obstacle; it finds such planes for most free states."""
+    world, checker = panda
+    dense = DenseChecker(World(name="robot only", robot=world.robot, obstacles=()))
+    padded = [_padded(o) for o in world.obstacles]
+    request = fcl.CollisionRequest()
+    links_only = np.zeros((1, len(checker.bodies) + len(checker.checked_pairs)), dtype=np.uint8)
+    links_only[0, :len(checker.bodies)] = 1
+    free = apart = 0
+    for q in _states(checker, 400, seed=6):
+        dense._place(q)
+        hit = any(fcl.collide(obj, obstacle, request, fcl.CollisionResult())
+                  for obj in dense.objects for obstacle in padded)
+        found = fast.separated(q[None, :], links_only, *checker._args)[0]
+        assert not (found and hit), q.tolist()
+        free += not hit
+        apart += bool(found)
+    assert apart >= 0.5 * free, (apart, free)
+    # a marked link pair leaves the state undecided (self collision is not its business)
+    both = np.ones_like(links_only)
+    assert not fast.separated(_states(checker, 1, seed=1), both, *checker._args)[0]
+
+
 def test_validity_matches_independent_fcl(panda):
     """Spheres, witnesses and hulls in front of FCL change no answer."""
     world, checker = panda
