@@ -116,6 +116,7 @@ class CollisionChecker:
         fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried, 1.0)
         fast.first_witness(self._one_state, self._one_flags, *self._args)
         fast.separated(self._one_state, self._one_flags, *self._args)
+        fast.certify_world(q, qb, 0.0, 1.0, 0, 1e-3, self._carried, *self._args)
         self._place(q)
 
     # -- exact layer ------------------------------------------------------------------
@@ -366,6 +367,7 @@ class CollisionChecker:
                       t_meta=np.zeros((P, 6)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)),
                       **self._witness_arrays())
         arrays.update(self._pair_tables(fast.pack(arrays)))
+        self._whole = arrays["v_whole"].astype(bool)
         # the sphere-layer model, packed as the kernels of collision/fast.py take it
         self._args = fast.pack(arrays)
 
@@ -547,7 +549,22 @@ class CollisionChecker:
 
     def _certify(self, qa, qb, start: float, end: float, bodies, pairs) -> bool:
         """Exact certification of the part [start, end] of the edge for the bodies and pairs
-        the spheres could not clear, by conservative advancement: the exact clearance d at a
+        the spheres could not clear: each body against the world first with separating
+        planes in numba (fast.certify_world), as far as they reach; the rest here."""
+        least = EXACT_MIN_STEP / (2 * np.abs(qb - qa).max())
+        rest = []
+        for b in bodies:
+            reached = start
+            if self._whole[b]:
+                reached = fast.certify_world(qa, qb, start, end, b, least, self._carried, *self._args)
+            if reached < end:
+                rest.append((reached, b))
+        return (all(self._certify_exact(qa, qb, lo, end, [b], []) for lo, b in rest)
+                and (not len(pairs) or self._certify_exact(qa, qb, start, end, [], pairs)))
+
+    def _certify_exact(self, qa, qb, start: float, end: float, bodies, pairs) -> bool:
+        """Certification of [start, end] for the given bodies and pairs with exact layer
+        distances, by conservative advancement: the exact clearance d at a
         state t and the motion bound g there (m per unit of edge parameter) make
         [t - d / g, t + d / g] free. Each next state is placed one previous advance beyond
         the certified part, so that its own interval reaches back when the clearance varies

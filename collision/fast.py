@@ -624,28 +624,34 @@ def link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_r
     J, L = parent.shape[0], l_joint.shape[0]
     T = np.empty((J, 3, 4))
     _joint_transforms(q, parent, placement, axis, prismatic, T)
-    center = np.empty(3)
     out = np.zeros((L, J))
     for l in range(L):
-        _place(T, l_joint[l], l_local[l], center)
-        deeper = 0.0
-        for j in range(J - 1, 0, -1):
-            out[l, j] = deeper
-            if not carried[l, j]:
-                continue
-            if prismatic[j]:
-                reach = 1.0
-            else:
-                a0 = T[j, 0, 0] * axis[j, 0] + T[j, 0, 1] * axis[j, 1] + T[j, 0, 2] * axis[j, 2]
-                a1 = T[j, 1, 0] * axis[j, 0] + T[j, 1, 1] * axis[j, 1] + T[j, 1, 2] * axis[j, 2]
-                a2 = T[j, 2, 0] * axis[j, 0] + T[j, 2, 1] * axis[j, 1] + T[j, 2, 2] * axis[j, 2]
-                v0, v1, v2 = center[0] - T[j, 0, 3], center[1] - T[j, 1, 3], center[2] - T[j, 2, 3]
-                along = v0 * a0 + v1 * a1 + v2 * a2
-                r0, r1, r2 = v0 - along * a0, v1 - along * a1, v2 - along * a2
-                reach = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) + l_radius[l] + span * deeper
-            deeper += dq[j - 1] * reach
-        out[l, 0] = deeper
+        _motion_row(T, l, dq, span, axis, prismatic, l_joint, l_local, l_radius, carried, out[l])
     return out
+
+
+@njit(cache=True, inline="always")
+def _motion_row(T, l, dq, span, axis, prismatic, l_joint, l_local, l_radius, carried, out):
+    """Row l of link_motion at the joint transforms T, into out (J,)."""
+    center = np.empty(3)
+    _place(T, l_joint[l], l_local[l], center)
+    deeper = 0.0
+    for j in range(T.shape[0] - 1, 0, -1):
+        out[j] = deeper
+        if not carried[l, j]:
+            continue
+        if prismatic[j]:
+            reach = 1.0
+        else:
+            a0 = T[j, 0, 0] * axis[j, 0] + T[j, 0, 1] * axis[j, 1] + T[j, 0, 2] * axis[j, 2]
+            a1 = T[j, 1, 0] * axis[j, 0] + T[j, 1, 1] * axis[j, 1] + T[j, 1, 2] * axis[j, 2]
+            a2 = T[j, 2, 0] * axis[j, 0] + T[j, 2, 1] * axis[j, 1] + T[j, 2, 2] * axis[j, 2]
+            v0, v1, v2 = center[0] - T[j, 0, 3], center[1] - T[j, 1, 3], center[2] - T[j, 2, 3]
+            along = v0 * a0 + v1 * a1 + v2 * a2
+            r0, r1, r2 = v0 - along * a0, v1 - along * a1, v2 - along * a2
+            reach = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) + l_radius[l] + span * deeper
+        deeper += dq[j - 1] * reach
+    out[0] = deeper
 
 
 @njit(cache=True)
@@ -895,3 +901,46 @@ def separated(Q, flags, floats, ints):
                 break
         out[i] = ok
     return out
+
+
+@njit(cache=True)
+def certify_world(qa, qb, start, end, l, least, carried, floats, ints):
+    """Conservative advancement of link l against the world over [start, end] of the edge
+    qa -> qb with separating-plane bounds (`_separation`), as the exact layer's does with
+    exact distances: returns how far from start it certified (>= end: all), stopping where
+    a state's bound certifies less than `least` either side (the exact layer goes on)."""
+    (placement, axis, l_local, l_radius, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, parent,
+     prismatic, l_joint, _, _, _, _, _, _, _) = _unpack(floats, ints)
+    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _unpack_witness(floats, ints)
+    dq = np.abs(qb - qa)
+    q = np.empty(qa.shape[0])
+    T = np.empty((parent.shape[0], 3, 4))
+    row = np.empty(parent.shape[0])
+    center = np.empty(3)
+    covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
+    while covered < end:
+        t = min(covered + guess, end)
+        for i in range(q.shape[0]):
+            q[i] = qa[i] + t * (qb[i] - qa[i])
+        _joint_transforms(q, parent, placement, axis, prismatic, T)
+        _place(T, l_joint[l], l_local[l], center)
+        d = np.inf
+        for o in range(w_kind.shape[0]):
+            if not w_skip[l, o]:
+                d = min(d, _separation(T, l, o, l_joint, center, v_local, v_first, v_last,
+                                       w_pose, w_size, w_kind))
+        if not d > 0:
+            return covered
+        _motion_row(T, l, dq, 0.0, axis, prismatic, l_joint, l_local, l_radius, carried, row)
+        span = d / max(row[0], 1e-12)
+        _motion_row(T, l, dq, span, axis, prismatic, l_joint, l_local, l_radius, carried, row)
+        a = min(span, d / max(row[0], 1e-12))
+        if a < least:
+            return covered
+        if t - a <= covered:
+            covered, guess = t + a, a
+        else:                                   # a gap before t: certify from covered
+            ahead_lo, ahead_hi, guess = t - a, t + a, 0.0
+        if covered >= ahead_lo:
+            covered, ahead_lo, ahead_hi = max(covered, ahead_hi), np.inf, np.inf
+    return covered

@@ -177,3 +177,33 @@ def test_motion_bound_holds_within_its_span(panda):
                         B = placed[b][c].inverse() * placed[b][j] if c else placed[b][j]
                         moved = np.linalg.norm((A.rotation - B.rotation) @ p.T + (A.translation - B.translation)[:, None], axis=0).max()
                         assert moved <= g[l, c] * abs(s[b] - s[a]) * (1 + 1e-6) + 1e-12, (l, c, span)
+
+
+def test_world_certification_by_separating_planes_holds_densely(panda):
+    """fast.certify_world: over the part of an edge it certifies for a link, the link touches
+    no (padded) obstacle, by independent FCL at 1e-3 rad steps; most (edge, link) it
+    certifies whole."""
+    world, checker = panda
+    dense = DenseChecker(World(name="robot only", robot=world.robot, obstacles=()))
+    padded = [_padded(o) for o in world.obstacles]
+    request = fcl.CollisionRequest()
+    rng = np.random.default_rng(8)
+    whole = 0
+    for qa in _states(checker, 60, seed=9):
+        qb = np.clip(qa + rng.normal(0.0, 0.15, qa.shape), checker.robot.lower, checker.robot.upper)
+        least = 1e-4 / (2 * np.abs(qb - qa).max())
+        for b, body in enumerate(checker.bodies):
+            if not checker._whole[b]:
+                continue
+            reached = min(fast.certify_world(qa, qb, 0.0, 1.0, b, least, checker._carried,
+                                             *checker._args), 1.0)
+            whole += reached >= 1.0
+            if reached <= 0.0:         # nothing certified (it may start in contact)
+                continue
+            steps = max(int(np.ceil(np.abs(qb - qa).max() * reached / 1e-3)), 1)
+            objects = [obj for obj, link in zip(dense.objects, dense.links) if link == body.name]
+            for s in np.linspace(0.0, reached, steps + 1):
+                dense._place(qa + s * (qb - qa))
+                assert not any(fcl.collide(obj, obstacle, request, fcl.CollisionResult())
+                               for obj in objects for obstacle in padded), (b, s, reached)
+    assert whole > 100
