@@ -116,6 +116,7 @@ class CollisionChecker:
         fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried, 1.0)
         fast.first_witness(self._one_state, self._one_flags, *self._args)
         fast.separated(self._one_state, self._one_flags, *self._args)
+        fast.state_check(self._one_state, self._lower, self._upper, *self._args, self._one_flags)
         fast.certify_world(q, qb, 0.0, 1.0, 0, 1e-3, self._carried, *self._args)
         self._place(q)
 
@@ -485,19 +486,12 @@ class CollisionChecker:
 
     def is_valid(self, q: np.ndarray) -> bool:
         """True if q (dof,) rad is within joint limits and collision-free."""
-        q = np.asarray(q, dtype=float)
-        if not ((q >= self.robot.lower) & (q <= self.robot.upper)).all():     # NaN too
-            return False
         self._one_state[0] = q
-        fast.states_flags(self._one_state, *self._args, self._one_flags)
-        flags = self._one_flags[0]
-        if not flags.any():
-            return True
-        if fast.first_witness(self._one_state, self._one_flags, *self._args) >= 0:
-            return False
-        if fast.separated(self._one_state, self._one_flags, *self._args)[0]:
-            return True
-        return not self._exact_collides(q, *self._split(flags))
+        answer = fast.state_check(self._one_state, self._lower, self._upper, *self._args,
+                                  self._one_flags)
+        if answer < 2:
+            return answer == 0
+        return not self._exact_collides(self._one_state[0], *self._split(self._one_flags[0]))
 
     def check_states(self, Q: np.ndarray) -> np.ndarray:
         """(N,) bool validity of the states Q (N, dof)."""

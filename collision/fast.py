@@ -944,3 +944,21 @@ def certify_world(qa, qb, start, end, l, least, carried, floats, ints):
         if covered >= ahead_lo:
             covered, ahead_lo, ahead_hi = max(covered, ahead_hi), np.inf, np.inf
     return covered
+
+
+@njit(cache=True)
+def state_check(Q, lower, upper, floats, ints, flags):
+    """The state Q[0] (1, dof) in one call: 0 free (by the spheres or separating planes),
+    1 outside the limits (NaN too) or in certain collision (`_witness`), 2 undecided, with
+    the sphere layer's failure flags in flags (1, L + P) for the exact layer."""
+    for k in range(Q.shape[1]):
+        if not (lower[k] <= Q[0, k] <= upper[k]):
+            return 1
+    states_flags(Q, floats, ints, flags)
+    if not flags[0].any():
+        return 0
+    if first_witness(Q, flags, floats, ints) >= 0:
+        return 1
+    if separated(Q, flags, floats, ints)[0]:
+        return 0
+    return 2

@@ -46,9 +46,10 @@ PLANNERS: dict[str, PlannerSpec] = {
     "prmstar": PlannerSpec("PRMstar", True, {}, multi_query=True),
     "rrt": PlannerSpec("RRT", False, {**_RANGE, **_GOAL_BIAS}),
     # OMPL's range, a fifth of the joint space's extent (2.6 rad on the Panda), makes long
-    # extensions that mostly collide in clutter: 1 rad cut the 95th percentile of planning
-    # time on the 300 MBM problems from 0.67 s to 0.16 s (median unchanged)
-    "rrtconnect": PlannerSpec("RRTConnect", False, dict(_RANGE), defaults={"range": 1.0}),
+    # extensions that mostly collide in clutter (95th percentile of planning time on the 300
+    # MBM problems 0.67 s, against 0.16 s at 1 rad); with today's checker 1.25 rad gave the
+    # lowest median (5.3-6.3 ms against 6.2-7.5 at 1 rad; p95 0.12-0.14 s against 0.07-0.09)
+    "rrtconnect": PlannerSpec("RRTConnect", False, dict(_RANGE), defaults={"range": 1.25}),
     "rrtstar": PlannerSpec("RRTstar", True, _RRTSTAR),
     "informed_rrtstar": PlannerSpec("InformedRRTstar", True, _RRTSTAR),
     "sorrtstar": PlannerSpec("SORRTstar", True, _RRTSTAR),
