@@ -1,13 +1,18 @@
-"""State, edge and clearance queries for one world: a sphere layer in front of exact python-fcl.
+"""State, edge and clearance queries for one world: cheap proofs in front of exact python-fcl.
 
-The sphere layer (collision/fast.py) may only answer "certainly free"; every state it
-cannot clear goes to exact FCL (BVH meshes and primitives), which stays the authority.
+The sphere layer (collision/fast.py) may only answer "certainly free". Where it cannot,
+two more numba proofs come first: a robot surface point strictly inside an obstacle (a
+certain collision, `fast._witness`) and a plane between an obstacle and a link's hull
+vertices (certainly apart, `fast.separated`). Then each mesh's convex hull, queried with
+coal (collision/hulls.py), and only where a hull touches, exact FCL (BVH meshes and
+primitives), which stays the authority.
 
 Edges are certified, not only sampled: a piece of an edge centred at a state is free
 when that state is free with every shape grown by the farthest any of its points can
 move within the piece (bounded from the joint steps and the shape's distance to each
 joint axis, as in adaptive dynamic collision checking). Pieces the spheres cannot
-certify are certified with exact FCL distances, or halved until they are.
+certify are halved, then certified by conservative advancement: with separating-plane
+bounds in numba as far as they reach, then with hull and exact FCL distances.
 """
 
 from __future__ import annotations
@@ -160,8 +165,7 @@ class CollisionChecker:
                           for b in range(len(self.bodies))]
         # convex stand-ins, asked first: exact FCL only where they touch or come too close
         self._hulls = Hulls(geometries, self.world.obstacles, pad, self._ignored)
-        self._body_hulled = [any(self.bodies[b].geometries[i].shape.kind == "mesh"
-                                 for i in range(len(ks))) for b, ks in enumerate(self._body_objects)]
+        self._body_hulled = [any(g.shape.kind == "mesh" for g in body.geometries) for body in self.bodies]
         self._pair_hulled = [self._body_hulled[i] or self._body_hulled[j] for i, j in self.checked_pairs]
         self._request = fcl.CollisionRequest()
         self._placed: bytes | None = None              # the q (bytes) poses are computed at
@@ -500,9 +504,7 @@ class CollisionChecker:
         flags = np.empty((len(Q), len(self.bodies) + len(self.checked_pairs)), dtype=np.uint8)
         fast.states_flags(Q, *self._args, flags)
         for i in np.flatnonzero(ok & flags.any(axis=1)):
-            ok[i] = fast.first_witness(Q[i:i + 1], flags[i:i + 1], *self._args) < 0 and (
-                fast.separated(Q[i:i + 1], flags[i:i + 1], *self._args)[0]
-                or not self._exact_collides(Q[i], *self._split(flags[i])))
+            ok[i] = self.is_valid(Q[i])
         return ok
 
     def _split(self, flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,5 +1,6 @@
 """Numba kernels of the sphere layer: forward kinematics of sphere centres and
-"certainly free" tests against bounded obstacle shapes, over many states at once.
+"certainly free" tests against bounded obstacle shapes, over many states at once, and the
+witness and separating-plane proofs that spare the exact layer.
 
 Arrays, all float64 unless said (J joints incl. the universe, L links, G groups, S spheres):
   chain:   parent (J,) int, placement (J, 3, 4) rigid transform, axis (J, 3), prismatic (J,)
@@ -22,12 +23,21 @@ Arrays, all float64 unless said (J joints incl. the universe, L links, G groups,
   tables:  pair clearance tables (see `pair_table`): meta (P, 6) int (has a table, joint 1,
            nodes 1, joint 2 (0: none), nodes 2, first node), grid (P, 6) (first node angle,
            spacing and cell half-width of joint 1, the same of joint 2), nodes (N, 3).
+  witness: v_local (V, 3) surface points of the links in their joint frames (mesh hull
+           vertices, box corners), link l's rows v_first[l]:v_last[l]; v_whole (L,) int:
+           their hull contains the link and every obstacle it is checked against is listed;
+           w_kind (O,) int, w_pose (O, 3, 4), w_size (O, 3): the obstacles FCL holds as
+           padded primitives, exactly (`_witness`); w_skip (L, O) int.
 A state is "free" when every sphere, grown by its inflation, clears every obstacle
 and every checked pair; anything else is "uncertain" and goes to the exact layer.
 Tests descend link -> group -> sphere, and centres are computed only where a test needs them.
 Two shortcuts answer "free" for a whole link or pair before that descent, each proven where
 it is computed: pair clearance tables (`pair_table`) for pairs whose relative pose hangs on
 one or two joints, and, along an edge, gaps carried from state to state (`_run`).
+Two more proofs spare the exact layer: a surface point strictly inside an obstacle is a
+certain collision (`_witness`; the edge kernel probes a few states, then stops at the
+first such piece), and a plane between an obstacle and a link's surface points proves them
+apart (`separated`; `certify_world` advances along an edge with such bounds).
 
 The kernels take the model packed into two arrays (`pack`: floats, ints with a header of
 offsets and shapes), since numba unboxes every array argument of a call from Python one by

@@ -13,7 +13,7 @@ from __future__ import annotations
 import coal
 import numpy as np
 
-from collision.shapes import lowest, mesh_hull
+from collision.shapes import inflatable, lowest, mesh_hull
 from worlds.model import Placed, Shape
 
 # coal's GJK stops when its duality gap (an upper bound on its distance error) is below this (m)
@@ -86,7 +86,6 @@ class Hulls:
     def __init__(self, geometries: list[tuple[Shape, int]], obstacles, padding: float,
                  ignored: np.ndarray):
         self._shapes = [shape for shape, _ in geometries]
-        self._bodies = [body for _, body in geometries]
         self._geometry = [_coal_geometry(shape) for shape in self._shapes]
         self.reach = np.array([reach(shape) for shape in self._shapes])
         self._pose: list = [None] * len(geometries)         # coal.Transform3s per geometry
@@ -96,7 +95,7 @@ class Hulls:
         self._flat = {}             # halfspaces, planes: world normal, offset (padded), plane?
         spheres = []
         for k, o in enumerate(obstacles):
-            grows = o.shape.kind in ("box", "sphere", "cylinder", "capsule", "cone", "halfspace")
+            grows = inflatable(o.shape)
             grow = padding if grows else 0.0
             spheres.append(_bounding_sphere(o, grow))
             if o.shape.kind in ("halfspace", "plane"):
@@ -108,7 +107,7 @@ class Hulls:
         self.spheres = np.array(spheres).reshape(-1, 4)
         # per geometry and obstacle: never checked; and (set with the poses, see `place`) the
         # lower bound on their distance from the bounding spheres, inf where never checked
-        self.skip = np.ascontiguousarray(ignored[self._bodies].astype(np.uint8)).reshape(
+        self.skip = np.ascontiguousarray(ignored[[b for _, b in geometries]].astype(np.uint8)).reshape(
             len(geometries), len(obstacles))
         self.bounds = np.full((len(geometries), len(obstacles)), np.inf)
         self._distance_request = coal.DistanceRequest()
