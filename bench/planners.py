@@ -109,13 +109,14 @@ def roadmap_figure(args) -> None:
     fresh, reused, sizes, failed = [], [], [], {"new": 0, "reused": 0}
 
     def timed(start, goal, store, kind):
+        """(whole plan() call, the planner's own time) in s; both at the limit if unsolved."""
         t0 = time.perf_counter()
         try:
             result = plan(checker, start, goal, options, store)
         except ZenplanError:   # counted, at the time limit
             failed[kind] += 1
-            return time.perf_counter() - t0, None
-        return time.perf_counter() - t0, result
+            return (time.perf_counter() - t0,) * 2, None
+        return (time.perf_counter() - t0, result.planning_time), result
 
     for k, (start, goal) in enumerate(pairs):
         fresh.append(timed(start, goal, None, "new")[0])          # no store: a new roadmap
@@ -124,11 +125,14 @@ def roadmap_figure(args) -> None:
             reused.append(spent)
         if result is not None:
             sizes.append(result.stats["roadmap_milestones"])
-    print(f"PRM on {where}, {len(pairs)} queries (ends varied by up to 0.05 rad): new roadmap "
-          f"per query median {np.median(fresh) * 1e3:.0f} ms; reused roadmap, queries 2-{len(pairs)}, "
-          f"median {np.median(reused) * 1e3:.0f} ms ({np.median(fresh) / np.median(reused):.1f}x "
-          f"faster); roadmap {sizes[0]} -> {sizes[-1]} milestones; unsolved within "
-          f"{args.time_limit} s: {failed['new']} new, {failed['reused']} reused")
+    (fresh_total, fresh_plan), (reused_total, reused_plan) = (np.median(fresh, axis=0) * 1e3,
+                                                              np.median(reused, axis=0) * 1e3)
+    print(f"PRM on {where}, {len(pairs)} queries (ends varied by up to 0.05 rad), medians: new "
+          f"roadmap per query {fresh_plan:.1f} ms planning, {fresh_total:.0f} ms with simplification "
+          f"and re-validation; reused roadmap, queries 2-{len(pairs)}, {reused_plan:.1f} ms planning "
+          f"({fresh_plan / reused_plan:.1f}x faster), {reused_total:.0f} ms in all "
+          f"({fresh_total / reused_total:.1f}x); roadmap {sizes[0]} -> {sizes[-1]} milestones; "
+          f"unsolved within {args.time_limit} s: {failed['new']} new, {failed['reused']} reused")
 
 
 def main(argv: list[str] | None = None) -> int:

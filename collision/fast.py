@@ -61,6 +61,8 @@ INT_FIELDS = (("parent", 1), ("prismatic", 1), ("l_joint", 1), ("l_gfirst", 1), 
               ("v_first", 1), ("v_last", 1), ("w_kind", 1), ("w_skip", 2), ("v_whole", 1))
 
 _STATES, _PIECES = 0, 1
+# edges cut into at least this many pieces are probed for a certain collision first
+PROBE_PIECES = 8
 
 
 def pack(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -583,14 +585,16 @@ def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_f
     n = max(int(np.ceil(max_dq / resolution)), 1)
     if n + 1 > out.shape[0]:
         return -2
-    # probes: the states at s = 1/2, 1, 1/4, 3/4 alone (pieces of no width), for a certain
-    # collision before the scan; in clutter they find most colliding edges' collisions
-    probe_s = np.array([0.75, 0.25, 1.0, 0.5])            # popped from the end
-    count, _, _ = _run(_PIECES, np.empty((0, 0)), qa, qb, probe_s, np.zeros(4), 4, np.inf,
-                       sweep, floats, ints, np.empty((4, 2)),
-                       np.empty((4, out_flags.shape[1]), dtype=np.uint8), True)
-    if count < 0:
-        return -3
+    # probes on longer edges: the states at s = 1/2, 1, 1/4, 3/4 alone (pieces of no
+    # width), for a certain collision before the scan; in clutter they find most colliding
+    # edges' collisions
+    if n >= PROBE_PIECES:
+        probe_s = np.array([0.75, 0.25, 1.0, 0.5])            # popped from the end
+        count, _, _ = _run(_PIECES, np.empty((0, 0)), qa, qb, probe_s, np.zeros(4), 4, np.inf,
+                           sweep, floats, ints, np.empty((4, 2)),
+                           np.empty((4, out_flags.shape[1]), dtype=np.uint8), True)
+        if count < 0:
+            return -3
     stack_s, stack_w = np.empty(n + 1), np.empty(n + 1)
     for i in range(n + 1):
         stack_s[n - i] = i / n
