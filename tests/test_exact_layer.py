@@ -153,8 +153,8 @@ def test_motion_bound_holds_within_its_span(panda):
     world, checker = panda
     model, data = checker._model, checker._model.createData()
     joints = [model.frames[body.frame].parentJoint for body in checker.bodies]
-    points = [checker._witness_arrays()["v_local"][a:b] for a, b in
-              zip(checker._witness_arrays()["v_first"], checker._witness_arrays()["v_last"])]
+    witness = checker._witness_arrays()
+    points = [witness["v_local"][a:b] for a, b in zip(witness["v_first"], witness["v_last"])]
     rng = np.random.default_rng(7)
     lower, upper = checker.robot.lower, checker.robot.upper
     for _ in range(30):
