@@ -26,7 +26,7 @@ import pinocchio as pin
 
 from collision import fast
 from collision.hulls import Hulls
-from collision.shapes import fcl_geometry, inflatable, mesh_hull
+from collision.shapes import fcl_geometry, grown, inflatable, mesh_hull, world_plane
 from collision.spheres import link_spheres
 from worlds.model import PRIMITIVE_KINDS, Placed, World
 
@@ -119,7 +119,6 @@ class CollisionChecker:
         fast.edge_uncertain(q, qb, np.array([0.5]), np.array([0.5]), SPHERE_MIN_STEP,
                             self._sweep, *self._args)
         fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried, 1.0)
-        fast.first_witness(self._one_state, self._one_flags, *self._args)
         fast.separated(self._one_state, self._one_flags, *self._args)
         fast.state_check(self._one_state, self._lower, self._upper, *self._args, self._one_flags)
         fast.certify_world(q, qb, 0.0, 1.0, 0, 1e-3, self._carried, *self._args)
@@ -145,8 +144,7 @@ class CollisionChecker:
         self._obstacles = []
         self._obstacle_needs_distance = []
         for o in self.world.obstacles:
-            grow = pad if inflatable(o.shape) else 0.0
-            self._obstacles.append(fcl.CollisionObject(fcl_geometry(o.shape, grow),
+            self._obstacles.append(fcl.CollisionObject(fcl_geometry(o.shape, pad),
                                                        fcl.Transform(o.pose[:3, :3], o.pose[:3, 3])))
             self._obstacle_needs_distance.append(pad > 0 and not inflatable(o.shape))
         # unbounded shapes (halfspaces, planes) crash FCL's AABB tree and its distance
@@ -392,21 +390,19 @@ class CollisionChecker:
                 v_local += list(_surface_points(g.shape) @ local[:3, :3].T + local[:3, 3])
             v_last.append(len(v_local))
         kinds, poses, sizes, columns = [], [], [], []
-        pad = self.padding
         for k, o in enumerate(self.world.obstacles):
-            s, pose = o.shape, o.pose[:3].copy()
+            s, pose = grown(o.shape, self.padding), o.pose[:3].copy()     # as FCL holds it
             if s.kind == "box":
-                kind, size = 0, np.asarray(s.size) / 2 + pad
+                kind, size = 0, np.asarray(s.size) / 2
             elif s.kind == "sphere":
-                kind, size = 1, [s.radius + pad, 0, 0]
-            elif s.kind == "cylinder" or (s.kind == "cone" and pad > 0):   # as fcl_geometry
-                kind, size = 2, [s.radius + pad, s.length / 2 + pad, 0]
+                kind, size = 1, [s.radius, 0, 0]
+            elif s.kind == "cylinder":
+                kind, size = 2, [s.radius, s.length / 2, 0]
             elif s.kind == "capsule":
-                kind, size = 3, [s.radius + pad, s.length / 2, 0]
+                kind, size = 3, [s.radius, s.length / 2, 0]
             elif s.kind == "halfspace":
-                n = pose[:, :3] @ np.asarray(s.normal, dtype=float)
-                kind, size = 4, [s.offset + n @ pose[:, 3] + pad, 0, 0]
-                pose[:, 2] = n
+                pose[:, 2], offset = world_plane(s, o.pose)
+                kind, size = 4, [offset, 0, 0]
             else:       # meshes, planes, unpadded cones: no exact inside test here
                 continue
             kinds.append(kind)

@@ -13,8 +13,8 @@ from __future__ import annotations
 import coal
 import numpy as np
 
-from collision.shapes import inflatable, lowest, mesh_hull
-from worlds.model import Placed, Shape
+from collision.shapes import grown, inflatable, lowest, mesh_hull, world_plane
+from worlds.model import Shape
 
 # coal's GJK stops when its duality gap (an upper bound on its distance error) is below this (m)
 GJK_TOLERANCE = 1e-9
@@ -23,18 +23,17 @@ GJK_TOLERANCE = 1e-9
 MARGIN = 2e-6
 
 
-def _coal_geometry(shape: Shape, grow: float = 0.0):
-    """coal geometry of a shape grown by `grow` the way collision/shapes.fcl_geometry grows
-    it (meshes: their convex hull, not grown); None for halfspaces and planes."""
+def _coal_geometry(shape: Shape):
+    """coal geometry of a shape (meshes: their convex hull); None for halfspaces and planes."""
     kind = shape.kind
     if kind == "box":
-        return coal.Box(*(s + 2 * grow for s in shape.size))
+        return coal.Box(*shape.size)
     if kind == "sphere":
-        return coal.Sphere(shape.radius + grow)
-    if kind == "cylinder" or (kind == "cone" and grow > 0):
-        return coal.Cylinder(shape.radius + grow, shape.length + 2 * grow)
+        return coal.Sphere(shape.radius)
+    if kind == "cylinder":
+        return coal.Cylinder(shape.radius, shape.length)
     if kind == "capsule":
-        return coal.Capsule(shape.radius + grow, shape.length)
+        return coal.Capsule(shape.radius, shape.length)
     if kind == "cone":
         return coal.Cone(shape.radius, shape.length)
     if kind == "mesh":
@@ -61,18 +60,18 @@ def reach(shape: Shape) -> float:
     return float(np.hypot(shape.radius, shape.length / 2))      # cylinder, cone
 
 
-def _bounding_sphere(obstacle: Placed, grow: float) -> np.ndarray:
-    """(centre, radius) of a sphere around an obstacle grown by `grow` (infinite for
-    halfspaces and planes)."""
-    s, t = obstacle.shape, obstacle.pose[:3, 3]
-    if s.kind in ("halfspace", "plane"):
+def _bounding_sphere(shape: Shape, pose: np.ndarray) -> np.ndarray:
+    """(centre, radius) of a sphere around a shape placed at pose (infinite for halfspaces
+    and planes)."""
+    t = pose[:3, 3]
+    if shape.kind in ("halfspace", "plane"):
         return np.array([0.0, 0.0, 0.0, np.inf])
-    if s.kind == "mesh":
-        v = np.asarray(s.vertices)
+    if shape.kind == "mesh":
+        v = np.asarray(shape.vertices)
         centre = 0.5 * (v.min(axis=0) + v.max(axis=0))
         radius = float(np.linalg.norm(v - centre, axis=1).max())
-        return np.array([*(obstacle.pose[:3, :3] @ centre + t), radius])
-    return np.array([*t, reach(s) + 2 * grow])    # a grown box's corners: sqrt(3) grow out
+        return np.array([*(pose[:3, :3] @ centre + t), radius])
+    return np.array([*t, reach(shape)])
 
 
 class Hulls:
@@ -95,15 +94,13 @@ class Hulls:
         self._flat = {}             # halfspaces, planes: world normal, offset (padded), plane?
         spheres = []
         for k, o in enumerate(obstacles):
-            grows = inflatable(o.shape)
-            grow = padding if grows else 0.0
-            spheres.append(_bounding_sphere(o, grow))
-            if o.shape.kind in ("halfspace", "plane"):
-                n = o.pose[:3, :3] @ np.asarray(o.shape.normal, dtype=float)
-                self._flat[k] = (n, o.shape.offset + n @ o.pose[:3, 3] + grow, o.shape.kind == "plane")
-            self._obstacles.append((_coal_geometry(o.shape, grow),
+            shape = grown(o.shape, padding)
+            spheres.append(_bounding_sphere(shape, o.pose))
+            if shape.kind in ("halfspace", "plane"):
+                self._flat[k] = (*world_plane(shape, o.pose), shape.kind == "plane")
+            self._obstacles.append((_coal_geometry(shape),
                                     coal.Transform3s(o.pose[:3, :3], o.pose[:3, 3]),
-                                    0.0 if grows else padding))
+                                    0.0 if inflatable(o.shape) else padding))
         self.spheres = np.array(spheres).reshape(-1, 4)
         # per geometry and obstacle: never checked; and (set with the poses, see `place`) the
         # lower bound on their distance from the bounding spheres, inf where never checked

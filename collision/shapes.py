@@ -2,33 +2,59 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import fcl
 import numpy as np
 
 from worlds.model import Shape
 
 
-def fcl_geometry(shape: Shape, inflate: float = 0.0):
-    """FCL geometry of a shape; primitives grown by `inflate` m on every side (a superset).
+def grown(shape: Shape, pad: float) -> Shape:
+    """The shape grown by `pad` m on every side, as the checker pads obstacles (a superset):
+    primitives and halfspaces grow (a cone into the cylinder around it, a capsule in its
+    radius only); meshes and planes come back as they are, since the checker handles their
+    padding with distance queries."""
+    kind = shape.kind
+    if pad <= 0 or kind in ("mesh", "plane"):
+        return shape
+    if kind == "box":
+        return replace(shape, size=tuple(s + 2 * pad for s in shape.size))
+    if kind == "capsule":
+        return replace(shape, radius=shape.radius + pad)
+    if kind in ("cylinder", "cone"):
+        return replace(shape, kind="cylinder", radius=shape.radius + pad, length=shape.length + 2 * pad)
+    if kind == "sphere":
+        return replace(shape, radius=shape.radius + pad)
+    if kind == "halfspace":
+        return replace(shape, offset=shape.offset + pad)
+    raise ValueError(f"cannot grow shape kind {kind!r}")
 
-    Meshes become BVH models (or convex hulls when `shape.convex`); meshes and planes
-    are not inflated here: the checker handles their padding with distance queries.
+
+def world_plane(shape: Shape, pose: np.ndarray) -> tuple[np.ndarray, float]:
+    """(normal, offset) in the world of a halfspace or plane shape placed at pose (4, 4)."""
+    n = pose[:3, :3] @ np.asarray(shape.normal, dtype=float)
+    return n, float(shape.offset + n @ pose[:3, 3])
+
+
+def fcl_geometry(shape: Shape, inflate: float = 0.0):
+    """FCL geometry of a shape, `grown` by `inflate` m.
+
+    Meshes become BVH models (or convex hulls when `shape.convex`).
     """
+    shape = grown(shape, inflate)
     if shape.kind == "box":
-        return fcl.Box(*(s + 2 * inflate for s in shape.size))
+        return fcl.Box(*shape.size)
     if shape.kind == "sphere":
-        return fcl.Sphere(shape.radius + inflate)
+        return fcl.Sphere(shape.radius)
     if shape.kind == "cylinder":
-        return fcl.Cylinder(shape.radius + inflate, shape.length + 2 * inflate)
+        return fcl.Cylinder(shape.radius, shape.length)
     if shape.kind == "capsule":
-        return fcl.Capsule(shape.radius + inflate, shape.length)
+        return fcl.Capsule(shape.radius, shape.length)
     if shape.kind == "cone":
-        # the cone grown by `inflate` lies inside the cylinder grown by it
-        if inflate > 0:
-            return fcl.Cylinder(shape.radius + inflate, shape.length + 2 * inflate)
         return fcl.Cone(shape.radius, shape.length)
     if shape.kind == "halfspace":
-        return fcl.Halfspace(np.asarray(shape.normal), shape.offset + inflate)
+        return fcl.Halfspace(np.asarray(shape.normal), shape.offset)
     if shape.kind == "plane":
         return fcl.Plane(np.asarray(shape.normal), shape.offset)
     if shape.kind == "mesh":
@@ -73,7 +99,7 @@ def mesh_hull(shape: Shape):
 
 
 def inflatable(shape: Shape) -> bool:
-    """True if `fcl_geometry(shape, inflate)` really grows the shape."""
+    """True if `grown(shape, pad)` really grows the shape."""
     return shape.kind in ("box", "sphere", "cylinder", "capsule", "cone", "halfspace")
 
 
