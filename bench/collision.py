@@ -63,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
                 step = rng.uniform(-1, 1, size=world.robot.dof)
                 qb = np.clip(qa + step / np.abs(step).max() * rng.uniform(0.1, 1.0), lo, hi)
                 n = max(int(np.ceil(np.abs(qb - qa).max() / checker.resolution)), 1)
-                left = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution,
+                left = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution, True,
                                        checker._sweep, *checker._args, checker._pieces,
                                        checker._piece_flags)
                 t0 = time.perf_counter()

@@ -34,6 +34,8 @@ from worlds.model import PRIMITIVE_KINDS, Placed, World
 GROUP_SIZE = 6
 # an edge piece is given to the exact layer when its largest joint step is below this (rad)
 SPHERE_MIN_STEP = 0.005
+# early rejection tries the exact check at no more than this many piece centres
+EARLY_CENTRES = 3
 # the exact layer gives up certifying (and reports a collision) below this step (rad)
 EXACT_MIN_STEP = 1e-4
 # pair clearance tables (fast.pair_table): the largest loss of their bound within a cell (m),
@@ -514,30 +516,49 @@ class CollisionChecker:
         # writable float64 copies: other array types (e.g. read-only named configurations)
         # would make numba compile another specialization of the kernel
         qa, qb = np.array(qa, dtype=float), np.array(qb, dtype=float)
-        count = fast.edge_check(qa, qb, self._lower, self._upper, self.resolution,
-                                self._sweep, *self._args, self._pieces, self._piece_flags)
-        if count == -2:     # more pieces than the scratch holds: grow it once
-            n = int(np.ceil(np.abs(qb - qa).max() / self.resolution)) + 1
-            self._pieces = np.empty((n, 2))
-            self._piece_flags = np.empty((n, self._piece_flags.shape[1]), dtype=np.uint8)
-            return self.check_edge(qa, qb)
+        count = self._sphere_pass(qa, qb, True)
+        end_checked = count == -4       # qb uncertain: its exact check before the scan
+        if end_checked:
+            end_flags = self._piece_flags[:1].copy()
+            if (not fast.separated(qb[None, :], end_flags, *self._args)[0]
+                    and self._exact_collides(qb, *self._split(end_flags[0]))):
+                return False
+            count = self._sphere_pass(qa, qb, False)
         if count <= 0:      # free, or an end outside the limits, or a certain collision
             return count == 0
         pieces, flags = self._pieces[:count].copy(), self._piece_flags[:count].copy()
-        # reject early: exact collision at the centre of any piece the spheres left (where
-        # no separating plane shows the world apart)
+        # reject early: exact collision at the centres of the first few pieces the spheres
+        # left (where no separating plane shows the world apart), the end qb first, the
+        # start qa (usually known valid) last; certification covers every piece anyway
         order = _bisection_order(len(pieces))
+        if end_checked and pieces[order[0], 0] == 1.0:
+            order = order[1:]
         centres = qa + pieces[order, 0][:, None] * (qb - qa)
         apart = fast.separated(centres, flags[order], *self._args)
+        tried = 0
         for k, q, free in zip(order, centres, apart):
-            if not free and self._exact_collides(q, *self._split(flags[k])):
-                return False
-        if np.array_equal(qa, qb):     # one state, and its exact check passed
+            if tried == EARLY_CENTRES:
+                break
+            if not free:
+                tried += 1
+                if self._exact_collides(q, *self._split(flags[k])):
+                    return False
+        if np.array_equal(qa, qb):     # one state (two pieces), and its exact check passed
             return True
-        refined, flags = fast.edge_uncertain(qa, qb, pieces[:, 0].copy(), pieces[:, 1].copy(),
-                                             SPHERE_MIN_STEP, self._sweep, *self._args)
-        return all(self._certify(qa, qb, lo, hi, *self._split(f))
-                   for lo, hi, f in _runs(refined, flags))
+        runs, flags = fast.edge_uncertain(qa, qb, pieces[:, 0].copy(), pieces[:, 1].copy(),
+                                          SPHERE_MIN_STEP, self._sweep, *self._args)
+        return all(self._certify(qa, qb, lo, hi, *self._split(f)) for (lo, hi), f in zip(runs, flags))
+
+    def _sphere_pass(self, qa: np.ndarray, qb: np.ndarray, probe: bool) -> int:
+        """fast.edge_check into the scratch arrays, grown when the edge needs more rows."""
+        count = fast.edge_check(qa, qb, self._lower, self._upper, self.resolution, probe,
+                                self._sweep, *self._args, self._pieces, self._piece_flags)
+        if count == -2:
+            n = int(np.ceil(np.abs(qb - qa).max() / self.resolution)) + 1
+            self._pieces = np.empty((n, 2))
+            self._piece_flags = np.empty((n, self._piece_flags.shape[1]), dtype=np.uint8)
+            return self._sphere_pass(qa, qb, probe)
+        return count
 
     def _certify(self, qa, qb, start: float, end: float, bodies, pairs) -> bool:
         """Exact certification of the part [start, end] of the edge for the bodies and pairs
@@ -781,19 +802,6 @@ def _surface_points(shape) -> np.ndarray:
     return np.zeros((0, 3))
 
 
-def _runs(pieces: np.ndarray, flags: np.ndarray):
-    """Merge touching (s, w) pieces, in increasing s, into (start, end, union of flags)."""
-    runs = []
-    order = np.argsort(pieces[:, 0], kind="stable")
-    for (s, w), f in zip(pieces[order], flags[order]):
-        if runs and s - w <= runs[-1][1] + 1e-12:
-            runs[-1][1] = s + w
-            runs[-1][2] |= f
-        else:
-            runs.append([s - w, s + w, f.copy()])
-    return runs
-
-
 def _sphere_groups(centers: np.ndarray, size: int) -> list[np.ndarray]:
     """Indices of neighbouring spheres in groups of at most `size`: halves split at the
     median along the widest spread, recursively (links are long, so groups are compact)."""
@@ -810,10 +818,10 @@ def _sphere_groups(centers: np.ndarray, size: int) -> list[np.ndarray]:
 
 
 def _bisection_order(n: int) -> np.ndarray:
-    """Indices 0..n-1: both ends first, then midpoints of ever finer halves."""
+    """Indices 0..n-1: the last first, then midpoints of ever finer halves, the first last."""
     if n <= 2:
-        return np.arange(n)
-    order, seen = [0, n - 1], {0, n - 1}
+        return np.arange(n)[::-1]
+    order, seen = [n - 1], {0, n - 1}
     intervals = [(0, n - 1)]
     while intervals:
         nxt = []
@@ -826,7 +834,7 @@ def _bisection_order(n: int) -> np.ndarray:
                 order.append(mid)
             nxt += [(lo, mid), (mid, hi)]
         intervals = nxt
-    return np.array(order)
+    return np.array(order + [0])
 
 
 def _joints_below(parent: np.ndarray, joint: int, ancestor: int) -> list[int]:

@@ -564,7 +564,7 @@ def states_flags(Q, floats, ints, flags):
 
 
 @njit(cache=True)
-def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_flags):
+def edge_check(qa, qb, lower, upper, resolution, probe, sweep, floats, ints, out, out_flags):
     """The sphere pass over the straight motion qa -> qb, in one call.
 
     The edge is cut into n + 1 pieces centred at s = k / n (edge parameter, 0 at qa) of
@@ -575,7 +575,10 @@ def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_f
     Writes the pieces it cannot clear to out (rows s, w) with their failure flags
     and returns how many (0: the edge is free); -1 when an end is outside the limits,
     -2 when out has fewer than n + 1 rows and -3 at a certain collision (`_witness`, at a
-    few probe states first, then at the pieces in order).
+    few probe states first when `probe`, then at the pieces in order). -4 when a probe
+    leaves the end state qb uncertain, its flags in out_flags[0], before the scan: an edge
+    usually collides at its new end, and one exact check there (then a call without probes)
+    is cheaper than the scan.
     """
     max_dq = 0.0
     for k in range(qa.shape[0]):
@@ -588,13 +591,17 @@ def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_f
     # probes on longer edges: the states at s = 1/2, 1, 1/4, 3/4 alone (pieces of no
     # width), for a certain collision before the scan; in clutter they find most colliding
     # edges' collisions
-    if n >= PROBE_PIECES:
+    if probe and n >= PROBE_PIECES:
         probe_s = np.array([0.75, 0.25, 1.0, 0.5])            # popped from the end
-        count, _, _ = _run(_PIECES, np.empty((0, 0)), qa, qb, probe_s, np.zeros(4), 4, np.inf,
-                           sweep, floats, ints, np.empty((4, 2)),
-                           np.empty((4, out_flags.shape[1]), dtype=np.uint8), True)
+        count, left, left_flags = _run(_PIECES, np.empty((0, 0)), qa, qb, probe_s, np.zeros(4), 4,
+                                       np.inf, sweep, floats, ints, np.empty((4, 2)),
+                                       np.empty((4, out_flags.shape[1]), dtype=np.uint8), True)
         if count < 0:
             return -3
+        for i in range(count):
+            if left[i, 0] == 1.0:
+                out_flags[0] = left_flags[i]
+                return -4
     stack_s, stack_w = np.empty(n + 1), np.empty(n + 1)
     for i in range(n + 1):
         stack_s[n - i] = i / n
@@ -608,8 +615,9 @@ def edge_check(qa, qb, lower, upper, resolution, sweep, floats, ints, out, out_f
 def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, floats, ints):
     """Certify the pieces (piece_s, piece_w) of the straight motion qa -> qb with the sphere
     model, as edge_check does, halving the pieces it cannot clear until their largest joint
-    step 2 w max|dq| is below min_step (rad); returns those as (s, w) rows for the exact
-    layer, with their failure flags.
+    step 2 w max|dq| is below min_step (rad); returns what is left for the exact layer as
+    runs of touching pieces, (start, end) rows in increasing edge parameter, with the union
+    of their failure flags.
     """
     n = piece_s.shape[0]
     stack_s, stack_w = np.empty(n + 4096), np.empty(n + 4096)
@@ -620,7 +628,25 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, floats, ints):
     count, out, flags = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n, min_step,
                              sweep, floats, ints, np.empty((256, 2)),
                              np.zeros((256, links + pairs), dtype=np.uint8), False)
-    return out[:count], flags[:count]
+    return _merged(out[:count], flags[:count])
+
+
+@njit(cache=True)
+def _merged(pieces, flags):
+    """Touching (s, w) pieces merged, in increasing s, into runs (start, end) with the union
+    of their flags."""
+    order = np.argsort(pieces[:, 0], kind="mergesort")
+    runs = np.empty((pieces.shape[0], 2))
+    merged = np.zeros(flags.shape, dtype=np.uint8)
+    count = 0
+    for i in order:
+        s, w = pieces[i, 0], pieces[i, 1]
+        if count == 0 or s - w > runs[count - 1, 1] + 1e-12:
+            runs[count, 0] = s - w
+            count += 1
+        runs[count - 1, 1] = s + w
+        merged[count - 1] |= flags[i]
+    return runs[:count], merged[:count]
 
 
 @njit(cache=True)

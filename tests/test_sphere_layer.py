@@ -191,7 +191,7 @@ def test_edges_the_spheres_clear_alone_are_free(family, k):
         qa = good[rng.integers(len(good))]
         step = rng.uniform(-1, 1, size=world.robot.dof)
         qb = np.clip(qa + step / np.abs(step).max() * rng.uniform(0.1, 0.6), lo, hi)
-        left = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution,
+        left = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution, True,
                                checker._sweep, *checker._args, checker._pieces, checker._piece_flags)
         if left == 0:
             cleared += 1
