@@ -30,6 +30,8 @@ from collision.shapes import fcl_geometry, grown, inflatable, mesh_hull, world_p
 from collision.spheres import link_spheres
 from worlds.model import PRIMITIVE_KINDS, Placed, World
 
+# rad, the default largest joint step between an edge check's sphere tests
+DEFAULT_RESOLUTION = 0.015
 # spheres per group of the sphere layer's link -> group -> sphere hierarchy
 GROUP_SIZE = 6
 # an edge piece is given to the exact layer when its largest joint step is below this (rad)
@@ -81,11 +83,14 @@ class CollisionChecker:
     """Validity of configurations and straight joint-space edges in one world.
 
     resolution: rad, the largest joint step between the states an edge check starts
-    from; certification refines wherever needed, so a coarse value is safe.
+    from; certification refines wherever needed, so the value trades speed, not safety.
+    Finer pieces grow the spheres less, so more of an edge is cleared without the exact
+    layer: on the 300 MBM problems 0.015 rad plans about 20% faster than 0.05 (0.01 has a
+    longer tail).
     A checker owns its pinocchio Data and FCL objects: one per thread or worker.
     """
 
-    def __init__(self, world: World, *, resolution: float = 0.05):
+    def __init__(self, world: World, *, resolution: float = DEFAULT_RESOLUTION):
         if not resolution > 0:
             raise ValueError("resolution must be > 0")
         self.world = world

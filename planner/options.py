@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import math
 from types import MappingProxyType
 
+from collision.checker import DEFAULT_RESOLUTION
 from planner.registry import PLANNERS
 from worlds.errors import InvalidRequest
 from worlds.options import option, validate
@@ -33,7 +34,7 @@ class PlannerOptions:
     fresh_roadmap: bool = option(False, "prm, prmstar: build a new roadmap instead of reusing "
                                         "(and growing) the one earlier queries on this world "
                                         "built; only a fresh roadmap is reproducible from the seed")
-    resolution: float = option(0.05, "largest joint step between the states an edge check "
+    resolution: float = option(DEFAULT_RESOLUTION, "largest joint step between the states an edge check "
                                      "starts from (edges are certified in between)",
                                minimum=1e-4, maximum=0.5, unit="rad")
 

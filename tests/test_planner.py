@@ -7,6 +7,9 @@ from planner import PlannerOptions, plan
 from worlds import load_world
 from worlds.errors import InvalidRequest, PlanningTimedOut
 
+# joint step (rad) of the independent re-check of planned paths
+DENSE_STEP = 0.005
+
 
 @pytest.fixture(scope="module")
 def world():
@@ -28,9 +31,8 @@ def test_path_goes_around_the_wall(world, result):
     assert result.seed == 3
 
 
-def test_path_is_free_at_a_tenth_of_the_planning_resolution(world, result):
-    resolution = PlannerOptions().resolution
-    assert not DenseChecker(world).path_collides(result.path, resolution / 10)
+def test_path_is_free_when_rechecked_densely(world, result):
+    assert not DenseChecker(world).path_collides(result.path, DENSE_STEP)
 
 
 def test_same_seed_same_path(world, result):
@@ -61,7 +63,7 @@ def test_every_planner_solves_the_wall_world(world, planner_type):
     checker = CollisionChecker(world)
     options = PlannerOptions(type=planner_type, time_limit=0.5, seed=2, stop_on_first_solution=True)
     result = plan(checker, world.configurations["start"], world.configurations["goal"], options)
-    assert not DenseChecker(world).path_collides(result.path, options.resolution / 10)
+    assert not DenseChecker(world).path_collides(result.path, DENSE_STEP)
 
 
 def test_planner_parameters_are_validated():
@@ -105,7 +107,7 @@ def test_goal_sets_reach_one_of_their_states(world):
     goals = np.array([world.configurations["goal"], world.configurations["folded"]])
     result = plan(checker, world.configurations["start"], goals, PlannerOptions(seed=5))
     assert any(np.array_equal(result.path[-1], g) for g in goals)
-    assert not DenseChecker(world).path_collides(result.path, PlannerOptions().resolution / 10)
+    assert not DenseChecker(world).path_collides(result.path, DENSE_STEP)
 
 
 def test_prm_reuses_and_grows_its_roadmap_across_queries(world):
@@ -121,7 +123,7 @@ def test_prm_reuses_and_grows_its_roadmap_across_queries(world):
     assert second.stats["roadmap_queries"] == 2
     assert second.stats["roadmap_milestones"] >= first.stats["roadmap_milestones"] > 0
     for result in (first, second):
-        assert not DenseChecker(world).path_collides(result.path, options.resolution / 10)
+        assert not DenseChecker(world).path_collides(result.path, DENSE_STEP)
     fresh = plan(checker, start, goal, PlannerOptions(type="prm", seed=7, time_limit=1.0,
                                                       fresh_roadmap=True), roadmaps)
     assert not fresh.stats["roadmap_reused"]

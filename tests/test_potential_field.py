@@ -17,7 +17,7 @@ from worlds.errors import InvalidRequest, PlanningFailed, PlanningTimedOut
 # beyond the wall as seen from the outstretched arm: the descent folds the elbow to pass
 # under the wall, then the wall holds link 2 down while the markers pull it up through it
 BEHIND_THE_WALL = np.array([1.3, 0.0])
-# a tenth of the checker's default resolution (rad)
+# joint step (rad) of the independent re-check of planned paths
 DENSE_STEP = 0.005
 
 
