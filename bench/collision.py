@@ -4,8 +4,9 @@ Usage: python bench/collision.py [--scenes 10] [--states 500] [--edges 200] [--m
 
 Prints, per family and over all (medians): microseconds per state check (one call per
 state, and batched), the fraction of states the sphere layer clears alone, microseconds per
-edge check and per interpolated state of an edge (the states at the checker's resolution),
-and the same for the edges the sphere layer certifies without the exact layer. States are
+edge check (also the mean, which carries the exact layer's share) and per interpolated state
+of an edge (the states at the checker's resolution), and the same for the edges the sphere
+layer certifies without the exact layer. States are
 uniform in the joint limits; edges join random valid states 0.1 to 1 rad apart (max joint step).
 """
 
@@ -81,14 +82,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"resolution {CollisionChecker(world).resolution} rad; {args.scenes} scenes per family, "
           f"{args.states} states and {args.edges} edges per scene")
     print("| family | state check us | batched us/state | states the sphere layer clears | "
-          "edge check us | us per interpolated state | edges the spheres clear | "
+          "edge check us | edge check us mean | us per interpolated state | edges the spheres clear | "
           "their us per interpolated state |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name, s in rows:
         cleared = s["sphere_edge"] or [float("nan")]
         print(f"| {name} | {statistics.median(s['state']):.1f} | {statistics.median(s['batch']):.1f} | "
               f"{100 * statistics.mean(s['free']):.0f}% | {statistics.median(s['edge']):.0f} | "
-              f"{statistics.median(s['per_state']):.1f} | "
+              f"{statistics.mean(s['edge']):.0f} | {statistics.median(s['per_state']):.1f} | "
               f"{100 * len(s['sphere_edge']) / len(s['edge']):.0f}% | {statistics.median(cleared):.1f} |")
     return 0
 
