@@ -524,9 +524,7 @@ class CollisionChecker:
         count = self._sphere_pass(qa, qb, True)
         end_checked = count == -4       # qb uncertain: its exact check before the scan
         if end_checked:
-            end_flags = self._piece_flags[:1].copy()
-            if (not fast.separated(qb[None, :], end_flags, *self._args)[0]
-                    and self._exact_collides(qb, *self._split(end_flags[0]))):
+            if self._any_collides(qb[None, :], self._piece_flags[:1].copy(), 1):
                 return False
             count = self._sphere_pass(qa, qb, False)
         if count <= 0:      # free, or an end outside the limits, or a certain collision
@@ -539,20 +537,26 @@ class CollisionChecker:
         if end_checked and pieces[order[0], 0] == 1.0:
             order = order[1:]
         centres = qa + pieces[order, 0][:, None] * (qb - qa)
-        apart = fast.separated(centres, flags[order], *self._args)
-        tried = 0
-        for k, q, free in zip(order, centres, apart):
-            if tried == EARLY_CENTRES:
-                break
-            if not free:
-                tried += 1
-                if self._exact_collides(q, *self._split(flags[k])):
-                    return False
+        if self._any_collides(centres, flags[order], EARLY_CENTRES):
+            return False
         if np.array_equal(qa, qb):     # one state (two pieces), and its exact check passed
             return True
         runs, flags = fast.edge_uncertain(qa, qb, pieces[:, 0].copy(), pieces[:, 1].copy(),
                                           SPHERE_MIN_STEP, self._sweep, *self._args)
         return all(self._certify(qa, qb, lo, hi, *self._split(f)) for (lo, hi), f in zip(runs, flags))
+
+    def _any_collides(self, states: np.ndarray, flags: np.ndarray, tries: int) -> bool:
+        """True if the exact check finds one of the states (with their sphere-layer flags)
+        in collision, asked of at most `tries` of them, in order, skipping those a
+        separating plane shows apart."""
+        for q, f, apart in zip(states, flags, fast.separated(states, flags, *self._args)):
+            if tries == 0:
+                break
+            if not apart:
+                tries -= 1
+                if self._exact_collides(q, *self._split(f)):
+                    return True
+        return False
 
     def _sphere_pass(self, qa: np.ndarray, qb: np.ndarray, probe: bool) -> int:
         """fast.edge_check into the scratch arrays, grown when the edge needs more rows."""
@@ -615,13 +619,14 @@ class CollisionChecker:
         `least`. The motion bounds hold within a span sized from the speeds at t (a
         distance d certifies min(span, d / bound) either side)."""
         q = qa + t * (qb - qa)
+        speeds = self._motion(q, dq, 0.0)
         world, close = self._body_clearances(q, bodies, pairs, exact=False)
-        advance = self._advances(q, dq, world, close)
+        advance = self._advances(q, dq, speeds, world, close)
         short = [b for b in world if advance[("b", b)] < least and self._body_hulled[b]]
         short_pairs = [p for p in close if advance[("p", p)] < least and self._pair_hulled[p]]
         if short or short_pairs:
-            advance.update(self._advances(q, dq, *self._body_clearances(q, short, short_pairs,
-                                                                          exact=True)))
+            advance.update(self._advances(q, dq, speeds, *self._body_clearances(
+                q, short, short_pairs, exact=True)))
         return min(advance.values(), default=np.inf)
 
     def _motion(self, q, dq, span: float) -> np.ndarray:
@@ -635,12 +640,13 @@ class CollisionChecker:
             rates[("p", p)] = max(g[i, c] + g[j, c], 1e-12)
         return rates
 
-    def _advances(self, q, dq, world: dict, close: dict) -> dict:
+    def _advances(self, q, dq, speeds: np.ndarray, world: dict, close: dict) -> dict:
         """{("b", body) or ("p", pair): the half-width its clearance certifies around q}: the
-        speed bounds at q give the half-width `span` the clearances could reach, and within
-        that span the bounds that hold there certify min(span, d / bound)."""
+        speed bounds at q (`speeds`, link_motion with span 0) give the half-width `span` the
+        clearances could reach, and within that span the bounds that hold there certify
+        min(span, d / bound)."""
         d = {**{("b", b): v for b, v in world.items()}, **{("p", p): v for p, v in close.items()}}
-        rates = self._rates(self._motion(q, dq, 0.0), world, close)
+        rates = self._rates(speeds, world, close)
         span = max([max(d[k], 0.0) / r for k, r in rates.items()], default=0.0)
         rates = self._rates(self._motion(q, dq, span), world, close)
         return {k: min(span, d[k] / r) if d[k] > 0 else d[k] / r for k, r in rates.items()}
@@ -777,8 +783,8 @@ def _world_arrays(obstacles, pad: float, ignored: np.ndarray):
             half = R[:, 2] * s.length / 2
             caps.append((t - half, t + half, s.radius + pad))
         else:  # halfspace, or a plane bounded by the halfspace below it
-            n = R @ np.asarray(s.normal)
-            halves.append((n, s.offset + n @ t + pad))
+            n, offset = world_plane(s, o.pose)
+            halves.append((n, offset + pad))
     box_c = np.array([b[0] for b in boxes]).reshape(-1, 3)
     box_r = np.array([b[1] for b in boxes]).reshape(-1, 3, 3)
     box_h = np.array([b[2] for b in boxes]).reshape(-1, 3)

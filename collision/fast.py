@@ -226,6 +226,14 @@ def _place(T, j, local, out):
 
 
 @njit(cache=True, inline="always")
+def _in_frame(P, p):
+    """The point p (world) in the frame of pose P (3, 4), as (a, b, c)."""
+    x0, x1, x2 = p[0] - P[0, 3], p[1] - P[1, 3], p[2] - P[2, 3]
+    return (x0 * P[0, 0] + x1 * P[1, 0] + x2 * P[2, 0], x0 * P[0, 1] + x1 * P[1, 1] + x2 * P[2, 1],
+            x0 * P[0, 2] + x1 * P[1, 2] + x2 * P[2, 2])
+
+
+@njit(cache=True, inline="always")
 def _witness(T, row, l_joint, v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip):
     """True if, at the state of joint transforms T, a surface point of a link flagged in
     row lies strictly inside an obstacle: a certain collision (the link's surface crosses
@@ -249,10 +257,7 @@ def _witness(T, row, l_joint, v_local, w_pose, w_size, v_first, v_last, w_kind, 
                     if p[0] * P[0, 2] + p[1] * P[1, 2] + p[2] * P[2, 2] < s[0] - inside:
                         return True
                     continue
-                x0, x1, x2 = p[0] - P[0, 3], p[1] - P[1, 3], p[2] - P[2, 3]
-                a = x0 * P[0, 0] + x1 * P[1, 0] + x2 * P[2, 0]      # p in the obstacle's frame
-                b = x0 * P[0, 1] + x1 * P[1, 1] + x2 * P[2, 1]
-                c = x0 * P[0, 2] + x1 * P[1, 2] + x2 * P[2, 2]
+                a, b, c = _in_frame(P, p)
                 if kind == 0:
                     hit = abs(a) < s[0] - inside and abs(b) < s[1] - inside and abs(c) < s[2] - inside
                 elif kind == 1:
@@ -790,9 +795,9 @@ def table_bounds(Q, floats, ints):
 def first_witness(Q, flags, floats, ints):
     """Index of the first state Q[i] (N, dof) with a certain collision (`_witness`) of a
     link its flags row (L + P,) marks, or -1."""
-    (placement, axis, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, parent, prismatic,
-     l_joint, _, _, _, _, _, _, _) = _unpack(floats, ints)
+    placement, axis, parent, prismatic = _chain_of(floats, ints)
     v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _unpack_witness(floats, ints)
+    l_joint = _i1(ints, 2)
     T = np.empty((parent.shape[0], 3, 4))
     for i in range(Q.shape[0]):
         _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
@@ -868,10 +873,7 @@ def _separation(T, l, o, l_joint, lcenter, v_local, v_first, v_last, w_pose, w_s
     if kind == 4:
         n[0], n[1], n[2] = P[0, 2], P[1, 2], P[2, 2]
         return _lowest(T, j, v_local, first, last, n) - s[0]
-    x0, x1, x2 = lcenter[0] - P[0, 3], lcenter[1] - P[1, 3], lcenter[2] - P[2, 3]
-    a = x0 * P[0, 0] + x1 * P[1, 0] + x2 * P[2, 0]          # the centre in the obstacle's frame
-    b = x0 * P[0, 1] + x1 * P[1, 1] + x2 * P[2, 1]
-    c = x0 * P[0, 2] + x1 * P[1, 2] + x2 * P[2, 2]
+    a, b, c = _in_frame(P, lcenter)
     # the obstacle's nearest point to the centre (local), for the direction from it
     if kind == 0:
         na, nb, nc = a - min(max(a, -s[0]), s[0]), b - min(max(b, -s[1]), s[1]), c - min(max(c, -s[2]), s[2])
@@ -907,40 +909,53 @@ def separated(Q, flags, floats, ints):
     """(N,) uint8: 1 where, at state Q[i] (N, dof), a separating plane parts every link its
     flags row (L + P,) marks from every obstacle (so it touches none), no link pair is
     marked and every marked link's points span it (v_whole); 0: undecided."""
-    (placement, axis, l_local, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, parent,
-     prismatic, l_joint, _, _, _, _, _, _, _) = _unpack(floats, ints)
-    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _unpack_witness(floats, ints)
-    v_whole = _unpack_whole(ints)
-    L = l_joint.shape[0]
+    placement, axis, parent, prismatic = _chain_of(floats, ints)
     out = np.zeros(Q.shape[0], dtype=np.uint8)
     T = np.empty((parent.shape[0], 3, 4))
-    center = np.empty(3)
     for i in range(Q.shape[0]):
-        row = flags[i]
-        ok = True
-        for p in range(L, row.shape[0]):
-            if row[p]:
-                ok = False
-                break
-        for l in range(L):
-            if row[l] and not v_whole[l]:
-                ok = False
-        if not ok:
-            continue
-        _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
-        for l in range(L):
-            if not row[l]:
-                continue
-            _place(T, l_joint[l], l_local[l], center)
-            for o in range(w_kind.shape[0]):
-                if not w_skip[l, o] and _separation(T, l, o, l_joint, center, v_local, v_first,
-                                                    v_last, w_pose, w_size, w_kind) <= 0.0:
-                    ok = False
-                    break
-            if not ok:
-                break
-        out[i] = ok
+        if _plane_candidate(flags[i], ints):
+            _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
+            out[i] = _separated_at(T, flags[i], floats, ints)
     return out
+
+
+@njit(cache=True, inline="always")
+def _chain_of(floats, ints):
+    """The packed model's kinematic chain: placement, axis, parent, prismatic."""
+    return _f3(floats, ints, 0), _f2(floats, ints, 1), _i1(ints, 0), _i1(ints, 1)
+
+
+@njit(cache=True, inline="always")
+def _plane_candidate(row, ints):
+    """True if separating planes can decide the flags row: no pair marked, and every marked
+    link's points span it (v_whole)."""
+    v_whole = _unpack_whole(ints)
+    L = v_whole.shape[0]
+    for p in range(L, row.shape[0]):
+        if row[p]:
+            return False
+    for l in range(L):
+        if row[l] and not v_whole[l]:
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _separated_at(T, row, floats, ints):
+    """True if, at the joint transforms T, a separating plane parts every link the flags
+    row marks from every obstacle."""
+    l_local, l_joint = _f2(floats, ints, 2), _i1(ints, 2)
+    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _unpack_witness(floats, ints)
+    center = np.empty(3)
+    for l in range(l_joint.shape[0]):
+        if not row[l]:
+            continue
+        _place(T, l_joint[l], l_local[l], center)
+        for o in range(w_kind.shape[0]):
+            if not w_skip[l, o] and _separation(T, l, o, l_joint, center, v_local, v_first,
+                                                v_last, w_pose, w_size, w_kind) <= 0.0:
+                return False
+    return True
 
 
 @njit(cache=True)
@@ -995,10 +1010,15 @@ def state_check(Q, lower, upper, floats, ints, flags):
         if not (lower[k] <= Q[0, k] <= upper[k]):
             return 1
     states_flags(Q, floats, ints, flags)
-    if not flags[0].any():
+    row = flags[0]
+    if not row.any():
         return 0
-    if first_witness(Q, flags, floats, ints) >= 0:
+    placement, axis, parent, prismatic = _chain_of(floats, ints)
+    T = np.empty((parent.shape[0], 3, 4))
+    _joint_transforms(Q[0], parent, placement, axis, prismatic, T)
+    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _unpack_witness(floats, ints)
+    if _witness(T, row, _i1(ints, 2), v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip):
         return 1
-    if separated(Q, flags, floats, ints)[0]:
+    if _plane_candidate(row, ints) and _separated_at(T, row, floats, ints):
         return 0
     return 2

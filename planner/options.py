@@ -34,8 +34,9 @@ class PlannerOptions:
     fresh_roadmap: bool = option(False, "prm, prmstar: build a new roadmap instead of reusing "
                                         "(and growing) the one earlier queries on this world "
                                         "built; only a fresh roadmap is reproducible from the seed")
-    resolution: float = option(DEFAULT_RESOLUTION, "largest joint step between the states an edge check "
-                                     "starts from (edges are certified in between)",
+    resolution: float = option(DEFAULT_RESOLUTION, "largest joint step between the states an "
+                                                   "edge check starts from (edges are "
+                                                   "certified in between)",
                                minimum=1e-4, maximum=0.5, unit="rad")
 
     def __post_init__(self):
