@@ -168,10 +168,10 @@ class CollisionChecker:
         if self.bodies:
             geometries = self._body_geometries[0]
             certify_world_pieces(q, qb, 1.0, 1.0, 0, geometries, 1e-3, *self._chain,
-                                 *self._geometry_frames, *self._links[:3], self._carried,
+                                 *self._geometry_frames, self._carried,
                                  *self._convex.arrays(), *self._world_pieces, self._ignored_rows[0])
             certify_pair(q, qb, 1.0, 1.0, 0, 0, 0, geometries, geometries, 1e-3, *self._chain,
-                         *self._geometry_frames, *self._links[:3], self._carried,
+                         *self._geometry_frames, self._carried,
                          *self._convex.arrays())
             if len(geometries):
                 pose = self._geometry_poses[geometries[0]]
@@ -640,7 +640,7 @@ class CollisionChecker:
                 started = perf_counter()
                 reached = certify_world_pieces(
                     qa, qb, reached, end, b, self._body_geometries[b], least, *self._chain,
-                    *self._geometry_frames, *self._links[:3], self._carried, *self._convex.arrays(),
+                    *self._geometry_frames, self._carried, *self._convex.arrays(),
                     *self._world_pieces, self._ignored_rows[b])
                 stats.add("pieces", started)
             if reached < end:
@@ -651,7 +651,7 @@ class CollisionChecker:
             started = perf_counter()
             reached = certify_pair(qa, qb, start, end, i, j, c, self._body_geometries[i],
                                    self._body_geometries[j], least, *self._chain,
-                                   *self._geometry_frames, *self._links[:3], self._carried,
+                                   *self._geometry_frames, self._carried,
                                    *self._convex.arrays())
             stats.add("pieces", started)
             if reached < end:

@@ -401,7 +401,11 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
     joints deeper than c; c = 0 against the world), links likewise by w * l_below[l, c]. A
     piece the spheres cannot clear is halved while its largest joint step 2 w max|dq| is
     above min_step (rad) and the stack has room, else written to out (rows s, w) with its
-    flags; out and flags grow when full. Returns (count, out, flags).
+    flags; out and flags grow when full. Returns (count, out, flags). A piece whose only
+    failures are pairs with spheres touching at the piece's own state (no growth; links
+    close by design, e.g. a UR arm's base and upper arm, stay so along the whole edge) is
+    written out unhalved: halving cannot clear them there, and the exact layer certifies
+    such a pair over a long stretch at about the cost of a short one.
 
     Per state: a pass that stops at the first failure, then, when flags are needed, a pass
     that marks every failure.
@@ -499,6 +503,9 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
         for attempt in range(2):
             all_failures = attempt == 1
             free = True
+            # every failure so far a pair whose spheres touch without growth (at the first
+            # touching sphere pair found): halving the piece cannot clear it here
+            lasting = True
             for l in range(L):
                 if held[l]:
                     continue
@@ -537,7 +544,7 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                     if touch:
                         break
                 if touch:
-                    free = False
+                    free, lasting = False, False
                     if not all_failures:
                         break
                     row[l] = 1
@@ -589,6 +596,8 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                                 for sb in range(g_first[gb], g_last[gb]):
                                     if not _apart(centers[sa], centers[sb], ra + s_radius[sb] + wb):
                                         touch = True
+                                        lasting &= not _apart(centers[sa], centers[sb],
+                                                              s_radius[sa] + s_radius[sb])
                                         break
                                 if touch:
                                     break
@@ -601,11 +610,11 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                         if not all_failures:
                             break
                         row[L + p] = 1
-            if free or split:
+            if free or (split and not (coherent and lasting)):
                 break
         if free or mode == _STATES:
             continue
-        if split:
+        if split and not lasting:
             stack_s[top], stack_w[top] = s_par + w / 2, w / 2
             stack_s[top + 1], stack_w[top + 1] = s_par - w / 2, w / 2
             top += 2

@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-from zenplan.collision.fast import geometry_poses, link_motion
+from zenplan.collision.fast import _joint_transforms
 from zenplan.worlds.model import Shape
 
 MAX_PIECES = 64            # pieces per mesh at most
@@ -282,9 +282,13 @@ def distance_bound(a: Pieces, pose_a: np.ndarray, b: Pieces, pose_b: np.ndarray)
 @njit(cache=True)
 def set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, VB, FB, LB, IB, CB, RB, WB, AFB,
               ALB, AB, PFB, PLB, b, Tb, tol, iterations):
-    """`_set_bound` called from Python (PieceSet.bound)."""
-    return _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, VB, FB, LB, IB, CB, RB, WB,
-                      AFB, ALB, AB, PFB, PLB, b, Tb, tol, iterations, np.full(1, -1))
+    """`_set_bound` called from Python (PieceSet.bound): the distance bound itself (rates
+    1/2 per piece, no margin)."""
+    half_a = np.full(PL[a] - PF[a], 0.5)
+    half_b = np.full(PLB[b] - PFB[b], 0.5)
+    return _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, half_a, VB, FB, LB, IB, CB,
+                      RB, WB, AFB, ALB, AB, PFB, PLB, b, Tb, half_b, 0.0, tol, iterations,
+                      np.full(1, -1))
 
 
 @_inlined
@@ -380,40 +384,50 @@ def _pair_bound(va, fa, la, wa, afa, ala, aa, Ta, vb, fb, lb, wb, afb, alb, ab, 
 
 
 @register_jitable
-def _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, VB, FB, LB, IB, CB, RB, WB, AFB,
-               ALB, AB, PFB, PLB, b, Tb, tol, iterations, hint):
-    """Lower bound on the distance between geometry a of one piece set and geometry b of
-    another (the same set for a robot's own pairs), placed at Ta and Tb (module docstring):
-    piece pairs by increasing bounding-sphere bound, the least one first, then only those
-    whose sphere bound is below the least bound found, and of those only the pairs that the
-    plane of the best pair so far (its Frank-Wolfe direction u: the distance of two convex
-    sets is at least min u . x over one less max u . y over the other) does not already show
-    to be no nearer. Near a large obstacle every sphere bound is low (its bounding sphere
-    is large) while the plane bound of most pieces is nearly their distance: the plane
-    check costs two support points where Frank-Wolfe takes about a dozen iterations.
+def _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, rate_a, VB, FB, LB, IB, CB, RB, WB,
+               AFB, ALB, AB, PFB, PLB, b, Tb, rate_b, margin, tol, iterations, hint):
+    """The least, over pairs of piece i of geometry a (one piece set) and piece j of
+    geometry b (another set, or the same for a robot's own pairs), placed at Ta and Tb, of
+    (a lower bound on their distance - margin) / (rate_a[i] + rate_b[j]) (rates indexed
+    from each geometry's first piece). With rates 1/2, a lower bound on the geometries'
+    distance; with the pieces' motion bounds along an edge (`_piece_rates`), how far in
+    edge parameter the geometries certainly stay apart: a piece near a joint axis moves
+    far less than its link's farthest point, and only the pair nearest in that measure
+    sets the advance.
+
+    Pairs are visited by increasing bounding-sphere value (module docstring), the least
+    one first, then only those whose sphere value is below the least value found, and of
+    those only the pairs that the plane of the best pair so far (its Frank-Wolfe direction
+    u: the distance of two convex sets is at least min u . x over one less max u . y over
+    the other) does not already show to be no nearer. Near a large obstacle every sphere
+    bound is low (its bounding sphere is large) while the plane bound of most pieces is
+    nearly their distance: the plane check costs two support points where Frank-Wolfe
+    takes about a dozen iterations.
     hint (1,) int64, in and out: the pair (index i * nb + j) to visit first, as it comes
-    back the pair that gave the bound: along an edge the nearest pair changes seldom, so it
-    sets the plane that skips the others (< 0: the least sphere bound's first)."""
+    back the pair that gave the value: along an edge the nearest pair changes seldom, so it
+    sets the plane that skips the others (< 0: the least sphere value's first)."""
     na, nb = PL[a] - PF[a], PLB[b] - PFB[b]
     A_, B_ = _placed(Ta, C[PF[a]:PL[a]]), _placed(Tb, CB[PFB[b]:PLB[b]])
-    sphere = np.empty(na * nb)
+    sphere, rate = np.empty(na * nb), np.empty(na * nb)
     for i in range(na):
         for j in range(nb):
             d = np.sqrt((A_[i, 0] - B_[j, 0]) ** 2 + (A_[i, 1] - B_[j, 1]) ** 2
                         + (A_[i, 2] - B_[j, 2]) ** 2)
-            sphere[i * nb + j] = d - R[PF[a] + i] - RB[PFB[b] + j]
-    # the pair with the least sphere bound first; then only the pairs whose sphere bound is
-    # below what it gave can lower it: few, visited by increasing sphere bound
+            r = max(rate_a[i] + rate_b[j], 1e-12)
+            rate[i * nb + j] = r
+            sphere[i * nb + j] = (d - R[PF[a] + i] - RB[PFB[b] + j] - margin) / r
+    # the pair with the least sphere value first; then only the pairs whose sphere value is
+    # below what it gave can lower it: few, visited by increasing sphere value
     m = hint[0] if 0 <= hint[0] < na * nb else max(_least(sphere), 0)
     hint[0] = m
     u, found = np.zeros(3), np.zeros(3)
-    best = _piece_pair(V, F, L, I, W, AF, AL, A, PF[a] + m // nb, Ta, A_[m // nb], VB, FB, LB,
-                       IB, WB, AFB, ALB, AB, PFB[b] + m % nb, Tb, B_[m % nb], np.inf, tol,
-                       iterations, u)
+    best = (_piece_pair(V, F, L, I, W, AF, AL, A, PF[a] + m // nb, Ta, A_[m // nb], VB, FB, LB,
+                        IB, WB, AFB, ALB, AB, PFB[b] + m % nb, Tb, B_[m % nb], np.inf, tol,
+                        iterations, u) - margin) / rate[m]
     if best <= 0.0:
         return best
     sphere[m] = np.inf
-    # the candidates: pairs whose sphere bound is below it (as `best` falls, fewer qualify)
+    # the candidates: pairs whose sphere value is below it (as `best` falls, fewer qualify)
     left = np.empty(na * nb, dtype=np.int64)
     n = 0
     for k in range(na * nb):
@@ -436,10 +450,11 @@ def _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, VB, FB, LB, IB, CB
         _support(VB, FB[j], LB[j], WB[j], AFB, ALB, AB, FB[j], Tb, u[0], u[1], u[2], sb)
         plane = (u[0] * (sa[0] - sb[0]) + u[1] * (sa[1] - sb[1]) + u[2] * (sa[2] - sb[2])
                  - I[i] - IB[j])
-        if plane >= best:
+        if (plane - margin) / rate[m] >= best:
             continue
-        pair = _piece_pair(V, F, L, I, W, AF, AL, A, i, Ta, A_[m // nb], VB, FB, LB, IB, WB, AFB,
-                           ALB, AB, j, Tb, B_[m % nb], best, tol, iterations, found)
+        pair = (_piece_pair(V, F, L, I, W, AF, AL, A, i, Ta, A_[m // nb], VB, FB, LB, IB, WB,
+                            AFB, ALB, AB, j, Tb, B_[m % nb], best * rate[m] + margin, tol,
+                            iterations, found) - margin) / rate[m]
         if pair < best:
             best = pair
             hint[0] = m
@@ -459,48 +474,102 @@ def _piece_pair(V, F, L, I, W, AF, AL, A, i, Ta, ci, VB, FB, LB, IB, WB, AFB, AL
                        Tb, ci, cj, best + I[i] + IB[j], tol, iterations, direction) - I[i] - IB[j]
 
 
+@_inlined
+def _place_geometry(T, g_joint, g_local, g, out):
+    """out (3, 4) = world pose of robot geometry g at the joint transforms T."""
+    A, X = T[g_joint[g]], g_local[g]
+    for r in range(3):
+        for c in range(4):
+            out[r, c] = A[r, 0] * X[0, c] + A[r, 1] * X[1, c] + A[r, 2] * X[2, c]
+        out[r, 3] += A[r, 3]
+
+
+@_inlined
+def _piece_rates(T, pose, first, last, C, R, body, c, dq, span, axis, prismatic, carried, out):
+    """out[k - first] = how far any point of piece k (of a geometry of `body` placed at
+    pose) moves per unit of edge parameter along the joint velocity dq, anywhere within
+    `span` (edge parameter) of the joint transforms T, through the joints deeper than c:
+    as fast.link_motion for a link, from the piece's bounding sphere (C[k], R[k]) instead
+    of the link's. Joint j moves a point by at most |dq_j| times its distance to j's axis,
+    that distance measured at T plus what the deeper joints move the point within the span."""
+    for k in range(first, last):
+        x0 = pose[0, 0] * C[k, 0] + pose[0, 1] * C[k, 1] + pose[0, 2] * C[k, 2] + pose[0, 3]
+        x1 = pose[1, 0] * C[k, 0] + pose[1, 1] * C[k, 1] + pose[1, 2] * C[k, 2] + pose[1, 3]
+        x2 = pose[2, 0] * C[k, 0] + pose[2, 1] * C[k, 1] + pose[2, 2] * C[k, 2] + pose[2, 3]
+        deeper = 0.0
+        for j in range(T.shape[0] - 1, c, -1):
+            if not carried[body, j]:
+                continue
+            if prismatic[j]:
+                reach = 1.0
+            else:
+                a0 = T[j, 0, 0] * axis[j, 0] + T[j, 0, 1] * axis[j, 1] + T[j, 0, 2] * axis[j, 2]
+                a1 = T[j, 1, 0] * axis[j, 0] + T[j, 1, 1] * axis[j, 1] + T[j, 1, 2] * axis[j, 2]
+                a2 = T[j, 2, 0] * axis[j, 0] + T[j, 2, 1] * axis[j, 1] + T[j, 2, 2] * axis[j, 2]
+                v0, v1, v2 = x0 - T[j, 0, 3], x1 - T[j, 1, 3], x2 - T[j, 2, 3]
+                along = v0 * a0 + v1 * a1 + v2 * a2
+                r0, r1, r2 = v0 - along * a0, v1 - along * a1, v2 - along * a2
+                reach = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) + R[k] + span * deeper
+            deeper += dq[j - 1] * reach
+        out[k - first] = deeper
+
+
+@_inlined
+def _place_with_rates(T, geometries, body, c, dq, span, axis, prismatic, g_joint, g_local,
+                      carried, C, R, PF, PL, poses, rates):
+    """poses[g] and rates[PF[g]:PL[g]] (`_piece_rates`) of the geometries of `body` at the
+    joint transforms T."""
+    for x in range(geometries.shape[0]):
+        g = geometries[x]
+        _place_geometry(T, g_joint, g_local, g, poses[g])
+        _piece_rates(T, poses[g], PF[g], PL[g], C, R, body, c, dq, span, axis, prismatic,
+                     carried, rates[PF[g]:PL[g]])
+
+
 @njit(cache=True)
 def certify_pair(qa, qb, start, end, i, j, c, a_geometries, b_geometries, least, parent,
-                 placement, axis, prismatic, g_joint, g_local, l_joint, l_local, l_radius,
-                 carried, V, F, L, I, C, R, W, AF, AL, A, PF, PL):
+                 placement, axis, prismatic, g_joint, g_local, carried, V, F, L, I, C, R, W, AF,
+                 AL, A, PF, PL):
     """Conservative advancement of the checked pair of bodies i and j (their deepest common
     joint c; geometries a_geometries, b_geometries) over [start, end] of the edge qa -> qb,
-    with the pieces' distance bounds, as the exact layer's does with exact distances:
-    returns how far from start it certified (>= end: all), stopping where a state's bound
-    certifies less than `least` either side (the exact layer goes on from there)."""
+    with the pieces' distance bounds and motion bounds, as the exact layer's does with
+    exact distances: returns how far from start it certified (>= end: all), stopping where
+    a state certifies less than `least` either side (the exact layer goes on from there).
+
+    At each state the advance is the least over piece pairs of their distance bound over
+    their motion bound (`_set_bound` with `_piece_rates`), the rates holding within `span`
+    of the state: the advance is capped at that span, and the next state's span is twice
+    the advance found (the whole stretch at first)."""
     dq = np.abs(qb - qa)
     q = np.empty(qa.shape[0])
-    G = g_joint.shape[0]
-    poses = np.empty((G, 3, 4))
-    no_spheres, no_reach = np.empty((0, 4)), np.zeros(G)
-    no_skip, no_bounds = np.zeros((G, 0), dtype=np.uint8), np.empty((G, 0))
+    T = np.empty((parent.shape[0], 3, 4))
+    poses = np.empty((g_joint.shape[0], 3, 4))
+    rates = np.empty(R.shape[0])
     covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
+    span = end - start
     hints = np.full((a_geometries.shape[0], b_geometries.shape[0]), -1)   # nearest pairs
     while covered < end:
         t = min(covered + guess, end)
         for k in range(q.shape[0]):
             q[k] = qa[k] + t * (qb[k] - qa[k])
-        geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, no_spheres,
-                       no_reach, no_skip, poses, no_bounds)
-        d = np.inf
+        _joint_transforms(q, parent, placement, axis, prismatic, T)
+        _place_with_rates(T, a_geometries, i, c, dq, span, axis, prismatic, g_joint, g_local,
+                          carried, C, R, PF, PL, poses, rates)
+        _place_with_rates(T, b_geometries, j, c, dq, span, axis, prismatic, g_joint, g_local,
+                          carried, C, R, PF, PL, poses, rates)
+        a = np.inf
         for x in range(a_geometries.shape[0]):
             ga = a_geometries[x]
             for y in range(b_geometries.shape[0]):
                 gb = b_geometries[y]
-                d = min(d, _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, ga, poses[ga],
-                                      V, F, L, I, C, R, W, AF, AL, A, PF, PL, gb, poses[gb],
-                                      FW_TOLERANCE, FW_ITERATIONS, hints[x, y:y + 1])
-                        - BOUND_MARGIN)
-        if not d > 0:
+                a = min(a, _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, ga, poses[ga],
+                                      rates[PF[ga]:PL[ga]], V, F, L, I, C, R, W, AF, AL, A, PF,
+                                      PL, gb, poses[gb], rates[PF[gb]:PL[gb]], BOUND_MARGIN,
+                                      FW_TOLERANCE, FW_ITERATIONS, hints[x, y:y + 1]))
+        a = min(a, span)
+        if not a >= least:
             return covered
-        g = link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_radius,
-                        carried, 0.0)
-        span = d / max(g[i, c] + g[j, c], 1e-12)
-        g = link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_radius,
-                        carried, span)
-        a = min(span, d / max(g[i, c] + g[j, c], 1e-12))
-        if a < least:
-            return covered
+        span = min(2 * a, end - start)
         if t - a <= covered:
             covered, guess = t + a, a
         else:                                   # a gap before t: certify from covered
@@ -511,64 +580,71 @@ def certify_pair(qa, qb, start, end, i, j, c, a_geometries, b_geometries, least,
 
 
 @_inlined
-def _flat_bound(V, F, L, I, W, AF, AL, A, PF, PL, g, T, normal, offset, plane):
-    """Lower bound on the distance from geometry g (placed at T) to a halfspace n . x <=
-    offset (its lowest point along n above it) or, two-sided, a plane n . x = offset."""
+def _flat_bound(V, F, L, I, W, AF, AL, A, PF, PL, g, T, rates, normal, offset, plane, margin):
+    """The least over the pieces k of geometry g (placed at T) of (a lower bound on their
+    distance to a halfspace n . x <= offset (their lowest point along n above it) or,
+    two-sided, a plane n . x = offset, less margin) / rates[k - PF[g]]: as `_set_bound`
+    for a flat obstacle."""
     out = np.empty(3)
-    below = np.inf
-    above = np.inf
+    below, below_rated = np.inf, np.inf
+    above, above_rated = np.inf, np.inf
     for k in range(PF[g], PL[g]):
+        r = max(rates[k - PF[g]], 1e-12)
         _support(V, F[k], L[k], W[k], AF, AL, A, F[k], T, -normal[0], -normal[1], -normal[2], out)
-        low = out[0] * normal[0] + out[1] * normal[1] + out[2] * normal[2] - I[k]
-        below = min(below, low - offset)
+        low = out[0] * normal[0] + out[1] * normal[1] + out[2] * normal[2] - I[k] - offset
+        below = min(below, low)
+        below_rated = min(below_rated, (low - margin) / r)
         if plane:
             _support(V, F[k], L[k], W[k], AF, AL, A, F[k], T, normal[0], normal[1], normal[2],
                      out)
-            high = out[0] * normal[0] + out[1] * normal[1] + out[2] * normal[2] + I[k]
-            above = min(above, offset - high)
-    if not plane:
-        return below
-    return below if below > 0 else above if above > 0 else max(below, above)
+            high = offset - (out[0] * normal[0] + out[1] * normal[1] + out[2] * normal[2] + I[k])
+            above = min(above, high)
+            above_rated = min(above_rated, (high - margin) / r)
+    if not plane or below > 0:
+        return below_rated
+    return above_rated if above > 0 else max(below_rated, above_rated)
 
 
 @njit(cache=True)
 def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, placement, axis,
-                         prismatic, g_joint, g_local, l_joint, l_local, l_radius, carried, V, F,
-                         L, I, C, R, W, AF, AL, A, PF, PL, VO, FO, LO, IO, CO, RO, WO, AFO, ALO,
-                         AO, PFO, PLO, o_pose, o_piece, o_normal, o_offset, o_plane, o_pad,
-                         o_sphere, skip):
+                         prismatic, g_joint, g_local, carried, V, F, L, I, C, R, W, AF, AL, A,
+                         PF, PL, VO, FO, LO, IO, CO, RO, WO, AFO, ALO, AO, PFO, PLO, o_pose,
+                         o_piece, o_normal, o_offset, o_plane, o_pad, o_sphere, skip):
     """Conservative advancement of body b (its geometries) against the world over [start,
-    end] of the edge qa -> qb with the pieces' distance bounds, as `certify_pair` does for a
-    pair: returns how far from start it certified. Obstacle o is geometry o_piece[o] of the
-    world's piece set at o_pose[o] (padding included in the pieces), or, where o_piece[o]
-    < 0, a halfspace or plane (o_normal, o_offset, o_plane; o_pad taken off its bound);
-    o_sphere (O, 4) a sphere around it (radius inf for flat ones); skip[o]: never checked
-    against b."""
+    end] of the edge qa -> qb with the pieces' distance and motion bounds, as `certify_pair`
+    does for a pair: returns how far from start it certified. Obstacle o is geometry
+    o_piece[o] of the world's piece set at o_pose[o] (padding included in the pieces), or,
+    where o_piece[o] < 0, a halfspace or plane (o_normal, o_offset, o_plane; o_pad taken off
+    its bound); o_sphere (O, 4) a sphere around it (radius inf for flat ones); skip[o]:
+    never checked against b."""
     dq = np.abs(qb - qa)
     q = np.empty(qa.shape[0])
-    G = g_joint.shape[0]
-    poses = np.empty((G, 3, 4))
-    no_spheres, no_reach = np.empty((0, 4)), np.zeros(G)
-    no_skip, no_bounds = np.zeros((G, 0), dtype=np.uint8), np.empty((G, 0))
+    T = np.empty((parent.shape[0], 3, 4))
+    poses = np.empty((g_joint.shape[0], 3, 4))
+    rates, still = np.empty(R.shape[0]), np.zeros(RO.shape[0])     # obstacles do not move
     covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
+    span = end - start
     hints = np.full((geometries.shape[0], o_pose.shape[0]), -1)     # nearest piece pairs
     while covered < end:
         t = min(covered + guess, end)
         for k in range(q.shape[0]):
             q[k] = qa[k] + t * (qb[k] - qa[k])
-        geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, no_spheres,
-                       no_reach, no_skip, poses, no_bounds)
-        d = np.inf
+        _joint_transforms(q, parent, placement, axis, prismatic, T)
+        _place_with_rates(T, geometries, b, 0, dq, span, axis, prismatic, g_joint, g_local,
+                          carried, C, R, PF, PL, poses, rates)
+        a = np.inf
         for x in range(geometries.shape[0]):
             ga = geometries[x]
-            # obstacles nearest first by bounding spheres, until the next cannot be nearer
+            # obstacles nearest first by bounding spheres (over the fastest piece's rate),
+            # until the next cannot certify less
             c = _placed(poses[ga], C[PF[ga]:PL[ga]])
-            reach = 0.0
+            reach, fastest = 0.0, 1e-12
             cx = cy = cz = 0.0
             for k in range(c.shape[0]):
                 cx += c[k, 0] / c.shape[0]
                 cy += c[k, 1] / c.shape[0]
                 cz += c[k, 2] / c.shape[0]
+                fastest = max(fastest, rates[PF[ga] + k])
             for k in range(c.shape[0]):
                 reach = max(reach, np.sqrt((c[k, 0] - cx) ** 2 + (c[k, 1] - cy) ** 2
                                            + (c[k, 2] - cz) ** 2) + R[PF[ga] + k])
@@ -576,31 +652,27 @@ def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, place
             for o in range(o_pose.shape[0]):
                 coarse[o] = np.inf if skip[o] else (
                     np.sqrt((o_sphere[o, 0] - cx) ** 2 + (o_sphere[o, 1] - cy) ** 2
-                            + (o_sphere[o, 2] - cz) ** 2) - o_sphere[o, 3] - reach)
+                            + (o_sphere[o, 2] - cz) ** 2)
+                    - o_sphere[o, 3] - reach - BOUND_MARGIN) / fastest
             while True:
                 o = _least(coarse)
-                if o < 0 or not coarse[o] < d:
+                if o < 0 or not coarse[o] < a:
                     break
                 coarse[o] = np.inf
                 if o_piece[o] < 0:
-                    bound = _flat_bound(V, F, L, I, W, AF, AL, A, PF, PL, ga, poses[ga],
-                                        o_normal[o], o_offset[o], o_plane[o]) - o_pad[o]
+                    here = _flat_bound(V, F, L, I, W, AF, AL, A, PF, PL, ga, poses[ga],
+                                       rates[PF[ga]:PL[ga]], o_normal[o], o_offset[o],
+                                       o_plane[o], o_pad[o] + BOUND_MARGIN)
                 else:
-                    bound = _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, ga, poses[ga],
-                                       VO, FO, LO, IO, CO, RO, WO, AFO, ALO, AO, PFO, PLO,
-                                       o_piece[o], o_pose[o], FW_TOLERANCE, FW_ITERATIONS,
-                                       hints[x, o:o + 1])
-                d = min(d, bound - BOUND_MARGIN)
-        if not d > 0:
+                    here = _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, ga, poses[ga],
+                                      rates[PF[ga]:PL[ga]], VO, FO, LO, IO, CO, RO, WO, AFO,
+                                      ALO, AO, PFO, PLO, o_piece[o], o_pose[o], still,
+                                      BOUND_MARGIN, FW_TOLERANCE, FW_ITERATIONS, hints[x, o:o + 1])
+                a = min(a, here)
+        a = min(a, span)
+        if not a >= least:
             return covered
-        g = link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_radius,
-                        carried, 0.0)
-        span = d / max(g[b, 0], 1e-12)
-        g = link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_radius,
-                        carried, span)
-        a = min(span, d / max(g[b, 0], 1e-12))
-        if a < least:
-            return covered
+        span = min(2 * a, end - start)
         if t - a <= covered:
             covered, guess = t + a, a
         else:                                   # a gap before t: certify from covered

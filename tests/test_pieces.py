@@ -108,7 +108,7 @@ def test_pair_certification_by_pieces_holds_densely(panda):
             reached = min(certify_pair(qa, qb, 0.0, 1.0, i, j, checker._pair_joint[p],
                                        checker._body_geometries[i], checker._body_geometries[j],
                                        least, *checker._chain, *checker._geometry_frames,
-                                       *checker._links[:3], checker._carried,
+                                       checker._carried,
                                        *checker._convex.arrays()), 1.0)
             if reached <= 0.0:
                 continue
@@ -138,7 +138,7 @@ def test_world_certification_by_pieces_holds_densely(panda):
         for b, body in enumerate(checker.bodies):
             reached = min(certify_world_pieces(
                 qa, qb, 0.0, 1.0, b, checker._body_geometries[b], least, *checker._chain,
-                *checker._geometry_frames, *checker._links[:3], checker._carried,
+                *checker._geometry_frames, checker._carried,
                 *checker._convex.arrays(), *checker._world_pieces, checker._ignored_rows[b]), 1.0)
             whole += reached >= 1.0
             if reached <= 0.0:
