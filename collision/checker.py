@@ -35,7 +35,8 @@ from zenplan.collision.defaults import DEFAULT_RESOLUTION
 from zenplan.collision.disk_cache import cached
 from zenplan.collision.hulls import MARGIN, Hulls
 from zenplan.collision.layer_stats import LayerStats
-from zenplan.collision.pieces import PieceSet, certify_pair, certify_world_pieces, shape_pieces
+from zenplan.collision import pieces as pieces_module
+from zenplan.collision.pieces import PieceSet, certify_pair, certify_world_pieces, pair_table, shape_pieces
 from zenplan.collision.shapes import fcl_geometry, grown, inflatable, mesh_hull, world_plane
 from zenplan.collision.spheres import link_spheres
 from zenplan.worlds.model import PRIMITIVE_KINDS, Placed, Shape, World
@@ -59,6 +60,11 @@ TABLE_LOSS = 0.15
 TABLE_MIN_LOSS = 0.001
 TABLE_NODES = 40_000
 TABLE_CAP = 0.1
+# a pair whose sphere table leaves more than this fraction of its cells unproven even without
+# motion gets a table from its convex pieces instead (pieces.pair_table), of at most
+# PIECE_TABLE_NODES nodes
+TABLE_WEAK = 0.25
+PIECE_TABLE_NODES = 40_000
 TABLE_CACHE_SIZE = 64     # tables kept for reuse by later checkers (up to ~1 MB each)
 SPHERE_CACHE_SIZE = 256   # link sphere models kept for reuse by later checkers
 
@@ -480,7 +486,7 @@ class CollisionChecker:
         meta, grid, nodes, used = np.zeros((P, 6), dtype=np.int64), np.zeros((P, 6)), [], 0
         for p, (a, b, c) in enumerate(self._pairs):
             if (a, b, c) not in tables:
-                tables[a, b, c] = self._new_pair_table(packed, p, a, b, c)
+                tables[a, b, c] = self._new_pair_table(packed, p, a, b)
             if tables[a, b, c] is None:
                 continue
             joints2, g, table = tables[a, b, c]
@@ -491,10 +497,10 @@ class CollisionChecker:
         return {"t_meta": meta, "t_grid": grid,
                 "t_nodes": np.concatenate(nodes) if nodes else np.zeros((0, 3))}
 
-    def _new_pair_table(self, packed, p: int, a: int, b: int, c: int):
-        """(joints, grid, nodes) of checked pair p (bodies a, b, common joint c), or None
-        when its relative pose does not hang on one or two revolute joints with finite limits."""
-        parent, placement, axis, prismatic = self._chain
+    def _new_pair_table(self, packed, p: int, a: int, b: int):
+        """(joints, grid, nodes) of checked pair p (bodies a, b), or None when its relative
+        pose does not hang on one or two revolute joints with finite limits."""
+        placement, axis = self._chain[1], self._chain[2]
         l_joint, g_first, g_last = self._links[0], self._groups[2], self._groups[3]
         l_gfirst, l_glast = self._links[3], self._links[4]
         lower, upper = self._lower, self._upper
@@ -502,27 +508,106 @@ class CollisionChecker:
         def _spheres_of(l):
             return np.arange(g_first[l_gfirst[l]], g_last[l_glast[l] - 1])
 
-        joints = sorted({j for l in (a, b) for j in _joints_below(parent, l_joint[l], c)})
-        if not 1 <= len(joints) <= 2 or any(prismatic[j] for j in joints) \
-                or not np.all(np.isfinite(upper[np.array(joints) - 1] - lower[np.array(joints) - 1])):
+        joints2 = self._pair_joints(a, b)
+        if joints2 is None:
             return None
         spheres = np.r_[_spheres_of(a), _spheres_of(b)]
         lip = np.zeros((len(self._s_radius), 2))
-        for m, j in enumerate(joints):
-            for s in spheres:
+        for m, j in enumerate(joints2):
+            for s in spheres if j else ():
                 lip[s, m] = _axis_reach(self._chain, j, self._s_joint[s], self._s_local[s])
-        joints2 = (joints + [0])[:2]
         key = (tuple(joints2), placement.tobytes(), axis.tobytes(), lower.tobytes(),
                upper.tobytes(), *((int(l_joint[l]), self._s_local[_spheres_of(l)].tobytes(),
                                    self._s_radius[_spheres_of(l)].tobytes()) for l in (a, b)))
         if key not in _TABLE_CACHE:
             if len(_TABLE_CACHE) >= TABLE_CACHE_SIZE:     # e.g. many attached objects
                 _TABLE_CACHE.pop(next(iter(_TABLE_CACHE)))
+            joint_ids = np.array(joints2, dtype=np.int64)
+
+            def sphere_nodes(lo, h, n, rho):
+                return fast.pair_table(*packed, p, joint_ids, lo, h, n, rho, lip, TABLE_CAP)
+
             _TABLE_CACHE[key] = cached("pair_tables", (__file__, fast.__file__),
                                        (*key, lip, TABLE_CAP, TABLE_LOSS, TABLE_MIN_LOSS,
                                         TABLE_NODES),
-                                       lambda: _pair_table(packed, p, joints2, lower, upper, lip))
-        return (joints2, *_TABLE_CACHE[key])
+                                       lambda: _pair_table(sphere_nodes, joints2, lower, upper,
+                                                           lip.max(axis=0), TABLE_NODES))
+        grid, table = _TABLE_CACHE[key]
+        worst = table[:, 0] - grid[0, 3] * table[:, 1] - grid[1, 3] * table[:, 2]
+        if np.mean(worst <= 0) > TABLE_WEAK:
+            return (joints2, *self._piece_table(a, b, joints2))
+        return (joints2, grid, table)
+
+    def _piece_table(self, a: int, b: int, joints2: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """(grid, nodes) of the clearance table (pieces.pair_table) of bodies a and b over
+        joints2, from their geometries' convex pieces: for pairs close by design (a UR arm's
+        base and upper arm, a few millimetres apart), whose spheres' table cannot clear them;
+        shared like the sphere tables (_TABLE_CACHE, disk)."""
+        parent, placement, axis, prismatic = self._chain
+        g_joint, g_local = self._geometry_frames
+        V, F, L, I, C, R, W, AF, AL, A, PF, PL = self._convex.arrays()
+        lower, upper = self._lower, self._upper
+        lip = self._piece_lip(a, b, joints2)
+        described = []
+        for body in (a, b):
+            for g in self._body_geometries[body]:
+                pieces = slice(PF[g], PL[g])
+                described += [g_joint[g], g_local[g], V[F[PF[g]]:L[PL[g] - 1]],
+                              F[pieces] - F[PF[g]], L[pieces] - F[PF[g]], I[pieces], C[pieces],
+                              R[pieces], lip[pieces]]
+        key = ("pieces", tuple(joints2), placement.tobytes(), axis.tobytes(), lower.tobytes(),
+               upper.tobytes(), *(np.asarray(x).tobytes() for x in described))
+        if key not in _TABLE_CACHE:
+            if len(_TABLE_CACHE) >= TABLE_CACHE_SIZE:
+                _TABLE_CACHE.pop(next(iter(_TABLE_CACHE)))
+            a_geometries, b_geometries = self._body_geometries[a], self._body_geometries[b]
+            joint_ids = np.array(joints2, dtype=np.int64)
+
+            def piece_nodes(lo, h, n, rho):
+                return pair_table(parent, placement, axis, prismatic, g_joint, g_local,
+                                  a_geometries, b_geometries, joint_ids, lo, h, n, rho, lip,
+                                  TABLE_CAP, *self._convex.arrays())
+
+            _TABLE_CACHE[key] = cached("piece_tables", (__file__, pieces_module.__file__),
+                                       (*key[1:], TABLE_CAP, TABLE_LOSS, TABLE_MIN_LOSS,
+                                        PIECE_TABLE_NODES),
+                                       lambda: _pair_table(piece_nodes, joints2, lower, upper, None,
+                                                           PIECE_TABLE_NODES))
+        return _TABLE_CACHE[key]
+
+    def _piece_lip(self, a: int, b: int, joints2: list[int]) -> np.ndarray:
+        """(pieces, 2): for each convex piece of bodies a and b, a bound (m/rad) on how far
+        its points move per radian of joints2[m] in every configuration (its bounding
+        sphere's centre's distance to the axis, plus the radius; 0 where the joint does not
+        carry it), as pieces.pair_table takes it."""
+        parent = self._chain[0]
+        g_joint, g_local = self._geometry_frames
+        C, R, PF, PL = (self._convex.arrays()[k] for k in (4, 5, 10, 11))
+        lip = np.zeros((len(R), 2))
+        for body in (a, b):
+            for g in self._body_geometries[body]:
+                for m, j in enumerate(joints2):
+                    if j == 0 or not _carries(parent, j, int(g_joint[g])):
+                        continue
+                    for k in range(PF[g], PL[g]):
+                        centre = g_local[g][:, :3] @ C[k] + g_local[g][:, 3]
+                        lip[k, m] = _axis_reach(self._chain, j, int(g_joint[g]), centre) + R[k]
+        return lip
+
+    def _pair_joints(self, a: int, b: int) -> list[int] | None:
+        """[j1, j2] (j2 = 0: one joint), the joints the relative pose of bodies a and b
+        hangs on, or None unless they are one or two revolute joints with finite limits."""
+        parent, prismatic = self._chain[0], self._chain[3]
+        l_joint = self._links[0]
+        model = self._model
+        joint_a, joint_b = (model.frames[self.bodies[x].frame].parentJoint for x in (a, b))
+        c = _common_ancestor(model, joint_a, joint_b)
+        joints = sorted({j for l in (a, b) for j in _joints_below(parent, l_joint[l], c)})
+        lower, upper = self._lower, self._upper
+        if not 1 <= len(joints) <= 2 or any(prismatic[j] for j in joints) \
+                or not np.all(np.isfinite(upper[np.array(joints) - 1] - lower[np.array(joints) - 1])):
+            return None
+        return (joints + [0])[:2]
 
     # -- public queries ----------------------------------------------------------------
 
@@ -1172,6 +1257,13 @@ def _bisection_order(n: int) -> np.ndarray:
     return np.array(order + [0])
 
 
+def _carries(parent: np.ndarray, j: int, k: int) -> bool:
+    """True if joint j is joint k or one of its ancestors."""
+    while k != j and k != 0:
+        k = int(parent[k])
+    return k == j
+
+
 def _joints_below(parent: np.ndarray, joint: int, ancestor: int) -> list[int]:
     """The joints from `joint` up to, not including, its ancestor `ancestor`."""
     out, j = [], int(joint)
@@ -1203,18 +1295,19 @@ def _axis_reach(chain, j: int, k: int, local: np.ndarray) -> float:
     return float(np.linalg.norm(t - (t @ a) * a) + reach)
 
 
-def _pair_table(packed, p: int, joints: list[int], lower: np.ndarray, upper: np.ndarray,
-                lip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The clearance table (fast.pair_table) of checked pair p over `joints` ([j1, j2], j2 = 0:
-    one joint): grid rows (first node, spacing, nodes, cell half-width) per joint, and the
-    nodes. The spacing makes the worst loss within a cell (sum over the joints of half-width
-    times the largest Lipschitz bound, split evenly) TABLE_LOSS times the median clearance of
-    a coarse table, at least TABLE_MIN_LOSS, with at most TABLE_NODES nodes."""
+def _pair_table(kernel, joints: list[int], lower: np.ndarray, upper: np.ndarray,
+                lmax: np.ndarray | None, most: int) -> tuple[np.ndarray, np.ndarray]:
+    """A clearance table (fast.pair_table, pieces.pair_table) over `joints` ([j1, j2], j2 = 0:
+    one joint), `kernel(lo, h, n, rho)` computing its nodes: grid rows (first node, spacing,
+    nodes, cell half-width) per joint, and the nodes. The spacing makes the worst loss
+    within a cell (sum over the joints of half-width times the largest Lipschitz bound
+    `lmax` (2,), split evenly; None: the largest of a coarse table's nodes) TABLE_LOSS times
+    the median clearance of a coarse table, at least TABLE_MIN_LOSS, with at most `most`
+    nodes."""
     used = [m for m in range(2) if joints[m] > 0]
     lo, span = np.zeros(2), np.zeros(2)
     for m in used:
         lo[m], span[m] = lower[joints[m] - 1], upper[joints[m] - 1] - lower[joints[m] - 1]
-    lmax = lip.max(axis=0)
 
     def build(spacing):
         h, n, rho = np.ones(2), np.ones(2, dtype=np.int64), np.zeros(2)
@@ -1224,13 +1317,14 @@ def _pair_table(packed, p: int, joints: list[int], lower: np.ndarray, upper: np.
                 n[m] = int(np.ceil(span[m] / h[m])) + 1
                 rho[m] = h[m] / 2 * (1 + 1e-9)
         grid = np.stack([lo, h, n, rho], axis=1)
-        return grid, fast.pair_table(*packed, p, np.array(joints, dtype=np.int64), lo, h, n, rho,
-                                     lip, TABLE_CAP)
+        return grid, kernel(lo, h, n, rho)
 
     _, coarse = build(span / 15)
+    if lmax is None:
+        lmax = coarse[:, 1:].max(axis=0)
     loss = max(TABLE_MIN_LOSS, TABLE_LOSS * float(np.median(coarse[:, 0])))
     spacing = np.array([2 * loss / (len(used) * lmax[m]) if lmax[m] > 0 else span[m] for m in range(2)])
     nodes = np.prod([np.ceil(span[m] / spacing[m]) + 1 for m in used if span[m] > 0])
-    if nodes > TABLE_NODES:
-        spacing *= (nodes / TABLE_NODES) ** (1 / len(used))
+    if nodes > most:
+        spacing *= (nodes / most) ** (1 / len(used))
     return build(spacing)

@@ -680,3 +680,85 @@ def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, place
         if covered >= ahead_lo:
             covered, ahead_lo, ahead_hi = max(covered, ahead_hi), np.inf, np.inf
     return covered
+
+
+@njit(cache=True)
+def pair_table(parent, placement, axis, prismatic, g_joint, g_local, a_geometries, b_geometries,
+               joints, lo, h, n, rho, lip, cap, V, F, L, I, C, R, W, AF, AL, A, PF, PL):
+    """The clearance table of a checked pair from the convex pieces of its geometries
+    (a_geometries, b_geometries of one piece set), in the format of fast.pair_table: nodes
+    (n[0] * n[1], 3), row i1 * n[1] + i2 for the node x with joints[m] at lo[m] + i_m h[m]
+    (joints[1] = 0: one joint, n[1] = 1), the other joints at 0 (they move the pair
+    rigidly): (D, L1, L2).
+
+    Claim: for every q with |q_jm - x_jm| <= rho[m] (m = 1, 2), the distance between the
+    pair's geometries is at least D - |q_j1 - x_j1| L1 - |q_j2 - x_j2| L2.
+
+    Proof, as fast.pair_table's for spheres: lip[k, m] bounds how far a point of piece k
+    moves per radian of joint m in every configuration (the distance from its bounding
+    sphere's centre to the axis, plus its radius; 0 when joint m does not carry it), so the
+    distance of pieces pa, pb changes by at most sum_m |q_jm - x_jm| L_m(pa, pb) on the way
+    from x to q, L_m = lip[pa, m] + lip[pb, m]. D = min(cap, the least piece bound at x)
+    (less BOUND_MARGIN and 1e-9 m), and L_m the maximum of L_m(pa, pb) over the "active"
+    pairs, those whose bound at x less sum_m rho[m] L_m(pa, pb) is not above D (a pair's
+    bound: its bounding spheres', or Frank-Wolfe's where that is not enough to show it
+    inactive). An inactive pair stays farther than D within the cell, an active one at least
+    D - sum_m |q_jm - x_jm| L_m; the pieces cover the geometries.
+    """
+    G = g_joint.shape[0]
+    T = np.empty((parent.shape[0], 3, 4))
+    poses = np.empty((G, 3, 4))
+    half = np.full(R.shape[0], 0.5)
+    hints = np.full((a_geometries.shape[0], b_geometries.shape[0]), -1)
+    direction = np.zeros(3)
+    q = np.zeros(parent.shape[0] - 1)
+    out = np.empty((n[0] * n[1], 3))
+    for i1 in range(n[0]):
+        for i2 in range(n[1]):
+            q[joints[0] - 1] = lo[0] + i1 * h[0]
+            if joints[1] > 0:
+                q[joints[1] - 1] = lo[1] + i2 * h[1]
+            _joint_transforms(q, parent, placement, axis, prismatic, T)
+            for x in range(a_geometries.shape[0]):
+                _place_geometry(T, g_joint, g_local, a_geometries[x], poses[a_geometries[x]])
+            for y in range(b_geometries.shape[0]):
+                _place_geometry(T, g_joint, g_local, b_geometries[y], poses[b_geometries[y]])
+            best = cap
+            for x in range(a_geometries.shape[0]):
+                ga = a_geometries[x]
+                for y in range(b_geometries.shape[0]):
+                    gb = b_geometries[y]
+                    best = min(best, _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, ga,
+                                                poses[ga], half[PF[ga]:PL[ga]], V, F, L, I, C,
+                                                R, W, AF, AL, A, PF, PL, gb, poses[gb],
+                                                half[PF[gb]:PL[gb]], 0.0, FW_TOLERANCE,
+                                                FW_ITERATIONS, hints[x, y:y + 1]))
+            best -= BOUND_MARGIN + 1e-9
+            L1, L2 = 0.0, 0.0
+            for x in range(a_geometries.shape[0]):
+                ga = a_geometries[x]
+                ca = _placed(poses[ga], C[PF[ga]:PL[ga]])
+                for y in range(b_geometries.shape[0]):
+                    gb = b_geometries[y]
+                    cb = _placed(poses[gb], C[PF[gb]:PL[gb]])
+                    for i in range(PF[ga], PL[ga]):
+                        for j in range(PF[gb], PL[gb]):
+                            m1, m2 = lip[i, 0] + lip[j, 0], lip[i, 1] + lip[j, 1]
+                            if m1 <= L1 and m2 <= L2:       # cannot raise them
+                                continue
+                            slack = rho[0] * m1 + rho[1] * m2
+                            u, w = ca[i - PF[ga]], cb[j - PF[gb]]
+                            sphere = (np.sqrt((u[0] - w[0]) ** 2 + (u[1] - w[1]) ** 2
+                                              + (u[2] - w[2]) ** 2) - R[i] - R[j])
+                            if sphere - slack > best:
+                                continue
+                            bound = _piece_pair(V, F, L, I, W, AF, AL, A, i, poses[ga], u, V, F,
+                                                L, I, W, AF, AL, A, j, poses[gb], w,
+                                                best + slack + BOUND_MARGIN, FW_TOLERANCE,
+                                                FW_ITERATIONS, direction) - BOUND_MARGIN
+                            if bound - slack > best:
+                                continue
+                            L1, L2 = max(L1, m1), max(L2, m2)
+            k = i1 * n[1] + i2
+            out[k, 0], out[k, 1], out[k, 2] = best, L1, L2
+    return out

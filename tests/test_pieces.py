@@ -16,6 +16,7 @@ from zenplan.collision.pieces import (
     certify_pair,
     certify_world_pieces,
     distance_bound,
+    pair_table,
     shape_pieces,
 )
 from zenplan.worlds.model import Shape, World
@@ -150,3 +151,56 @@ def test_world_certification_by_pieces_holds_densely(panda):
                 assert not any(fcl.collide(obj, obstacle, request, fcl.CollisionResult())
                                for obj in objects for obstacle in padded), (b, s, reached)
     assert whole > 40
+
+
+@pytest.mark.mbm
+def test_piece_table_cells_bound_the_exact_distance(panda):
+    """pieces.pair_table: within each cell, the pair's exact mesh distance (independent FCL)
+    is at least D - |dq1| L1 - |dq2| L2, the other joints anywhere (the cell's corners
+    included); and its nodes are tight near contact. Cells of 0.04 rad around settings of
+    the pair's two joints where it is within 2 cm."""
+    world, checker = panda
+    dense = DenseChecker(World(name="robot only", robot=world.robot, obstacles=()))
+    names = [b.name for b in checker.bodies]
+    a, b = names.index("panda_link5"), names.index("panda_link7")
+    joints = checker._pair_joints(a, b)
+    assert len(joints) == 2
+    lip = checker._piece_lip(a, b, joints)
+    parent, placement, axis, prismatic = checker._chain
+    rng = np.random.default_rng(11)
+    rho = np.array([0.02, 0.02])
+    lower, upper = checker.robot.lower, checker.robot.upper
+    objects_a = [o for o, link in zip(dense.objects, dense.links) if link == "panda_link5"]
+    objects_b = [o for o, link in zip(dense.objects, dense.links) if link == "panda_link7"]
+    request = fcl.DistanceRequest()
+
+    def exact(q):
+        dense._place(q)
+        return min(fcl.distance(x, y, request, fcl.DistanceResult())
+                   for x in objects_a for y in objects_b)
+
+    corners = [np.array([sa, sb]) * rho for sa in (-1, 1) for sb in (-1, 1)]
+    cells, useful, tight = 0, 0, []
+    while cells < 25:
+        x = rng.uniform(lower, upper)
+        at_node = exact(x)
+        if not 0 < at_node < 0.02:
+            continue
+        cells += 1
+        lo = np.array([x[j - 1] for j in joints])
+        nodes = pair_table(parent, placement, axis, prismatic, *checker._geometry_frames,
+                           checker._body_geometries[a], checker._body_geometries[b],
+                           np.array(joints, dtype=np.int64), lo, np.ones(2),
+                           np.ones(2, dtype=np.int64), rho, lip, 0.1, *checker._convex.arrays())
+        D, L1, L2 = nodes[0]
+        assert D <= at_node + 1e-9
+        tight.append(at_node - D)
+        useful += D - rho @ (L1, L2) > 0
+        for offset in corners + [rng.uniform(-rho, rho) for _ in range(4)]:
+            q = rng.uniform(lower, upper)
+            for m, j in enumerate(joints):
+                q[j - 1] = lo[m] + offset[m]
+            d = exact(q)
+            claim = D - abs(offset[0]) * L1 - abs(offset[1]) * L2
+            assert claim <= max(d, 0.0) + 1e-9, (x, offset, claim, d)
+    assert useful > 5 and np.median(tight) < 3e-3

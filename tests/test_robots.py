@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from zenplan.worlds.moveit import load_moveit_request, moveit_world
 
@@ -180,4 +181,24 @@ def test_problems_are_what_bench_scenes_writes(tmp_path):
                    check=True, capture_output=True)
     for family, scene, request in problems(robot):
         for path in (scene, request):
-            assert filecmp.cmp(path, tmp_path / family / path.name, shallow=False), path
+            _assert_same_yaml(path, tmp_path / family / path.name)
+
+
+def _assert_same_yaml(expected: Path, written: Path) -> None:
+    """The same YAML document, numbers equal to 1e-12 relative: the joint values come out
+    of an IK solve whose last digits follow the BLAS and numpy build."""
+    def walk(a, b, where):
+        if isinstance(a, dict):
+            assert isinstance(b, dict) and a.keys() == b.keys(), where
+            for k in a:
+                walk(a[k], b[k], f"{where}.{k}")
+        elif isinstance(a, list):
+            assert isinstance(b, list) and len(a) == len(b), where
+            for k, (x, y) in enumerate(zip(a, b)):
+                walk(x, y, f"{where}[{k}]")
+        elif isinstance(a, float) and not isinstance(a, bool):
+            assert b == pytest.approx(a, rel=1e-12, abs=1e-12), where
+        else:
+            assert a == b, where
+
+    walk(yaml.safe_load(expected.read_text()), yaml.safe_load(written.read_text()), expected.name)
