@@ -228,7 +228,7 @@ class CollisionChecker:
         self._body_hulled = [any(g.shape.kind == "mesh" for g in body.geometries) for body in self.bodies]
         self._pair_hulled = [self._body_hulled[i] or self._body_hulled[j] for i, j in self.checked_pairs]
         # convex pieces of every geometry (collision/pieces.py): bounds between the hulls and FCL
-        self._convex = PieceSet.of([shape_pieces(shape) for shape, _ in geometries])
+        self._convex = _piece_set([shape for shape, _ in geometries])
         self._world_pieces = self._world_piece_arrays()
         self._request = fcl.CollisionRequest()
         self._placed: bytes | None = None              # the q (bytes) poses are computed at
@@ -427,7 +427,7 @@ class CollisionChecker:
                       t_meta=np.zeros((P, 6)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)),
                       **self._witness_arrays())
         if tables:
-            arrays.update(self._pair_tables(fast.pack(arrays), robot.tables))
+            arrays.update(self._pair_tables(lambda: fast.pack(arrays), robot.tables))
         self._whole = arrays["v_whole"].astype(bool)
         # the sphere-layer model, packed as the kernels of collision/fast.py take it
         self._args = fast.pack(arrays)
@@ -439,14 +439,16 @@ class CollisionChecker:
         (fast._witness), a plane between an obstacle and the points' hull its absence
         (fast.separated)."""
         model = self._model
-        v_first, v_last, v_local = [], [], []
+        v_first, v_last, parts, count = [], [], [np.zeros((0, 3))], 0
         for body in self.bodies:
             local_frame = model.frames[body.frame].placement.homogeneous
-            v_first.append(len(v_local))
+            v_first.append(count)
             for g in body.geometries:
                 local = local_frame @ g.pose
-                v_local += list(_surface_points(g.shape) @ local[:3, :3].T + local[:3, 3])
-            v_last.append(len(v_local))
+                parts.append(_surface_points(g.shape) @ local[:3, :3].T + local[:3, 3])
+                count += len(parts[-1])
+            v_last.append(count)
+        v_local = np.concatenate(parts)
         kinds, poses, sizes, columns = [], [], [], []
         for k, o in enumerate(self.world.obstacles):
             s, pose = grown(o.shape, self.padding), o.pose[:3].copy()     # as FCL holds it
@@ -472,20 +474,30 @@ class CollisionChecker:
                   for b in range(len(self.bodies))]
         return dict(v_first=np.array(v_first), v_last=np.array(v_last),
                     v_whole=np.array([a and b for a, b in zip(spanned, listed)], dtype=np.int64),
-                    v_local=np.array(v_local).reshape(-1, 3), w_kind=np.array(kinds, dtype=np.int64),
+                    v_local=v_local, w_kind=np.array(kinds, dtype=np.int64),
                     w_pose=np.array(poses).reshape(-1, 3, 4), w_size=np.array(sizes).reshape(-1, 3),
                     w_skip=self._ignored[:, columns].reshape(len(self.bodies), len(columns)))
 
-    def _pair_tables(self, packed: tuple[np.ndarray, np.ndarray], tables: dict) -> dict:
+    def _pair_tables(self, packing, tables: dict) -> dict:
         """Clearance tables (fast.pair_table) of the checked pairs whose relative pose hangs
         on one or two revolute joints with finite limits, as the packed fields t_meta, t_grid
         and t_nodes; shared between the checkers of one robot (`tables`, by pair, bodies and
-        common joint), between robots with the same spheres (_TABLE_CACHE) and between
-        processes (collision/disk_cache.py)."""
+        common joint; the fields by the checked pairs: worlds of one robot usually check the
+        same), between robots with the same spheres (_TABLE_CACHE) and between processes
+        (collision/disk_cache.py). packing() gives the packed sphere model a new table is
+        built from."""
+        fields_key = ("fields", self._pairs.tobytes())
+        if fields_key not in tables:
+            tables[fields_key] = self._pair_table_fields(packing, tables)
+        return tables[fields_key]
+
+    def _pair_table_fields(self, packing, tables: dict) -> dict:
         P = len(self._pairs)
         meta, grid, nodes, used = np.zeros((P, 6), dtype=np.int64), np.zeros((P, 6)), [], 0
+        packed = None
         for p, (a, b, c) in enumerate(self._pairs):
             if (a, b, c) not in tables:
+                packed = packing() if packed is None else packed
                 tables[a, b, c] = self._new_pair_table(packed, p, a, b)
             if tables[a, b, c] is None:
                 continue
@@ -1045,7 +1057,8 @@ class _RobotSpheres:
     """The robot's half of the sphere layer, the same in every world of one robot (one
     model, one set of bodies): the kinematic chain, spheres grouped per link, sweep bounds
     and which joints carry each body; `tables` fills with the self-collision clearance
-    tables of the pairs the worlds check, by (body, body, common joint)."""
+    tables of the pairs the worlds check, by (body, body, common joint), and with their
+    packed fields, by the checked pairs ("fields", pairs)."""
 
     chain: tuple
     s_joint: np.ndarray
@@ -1059,6 +1072,22 @@ class _RobotSpheres:
     carried: np.ndarray
     tables: dict
     keep: tuple          # the model and bodies the entry was built from (their ids are its key)
+
+
+_PIECE_SETS: dict[tuple, tuple] = {}
+PIECE_SET_CACHE_SIZE = 16
+
+
+def _piece_set(shapes: list[Shape]) -> PieceSet:
+    """PieceSet.of the shapes' convex pieces, shared by the checkers of one robot (the same
+    shape objects: its own geometries and attachments)."""
+    key = tuple(id(shape) for shape in shapes)
+    if key not in _PIECE_SETS:
+        if len(_PIECE_SETS) >= PIECE_SET_CACHE_SIZE:
+            _PIECE_SETS.pop(next(iter(_PIECE_SETS)))
+        # the shapes are kept with the entry, so that their ids stay theirs
+        _PIECE_SETS[key] = (tuple(shapes), PieceSet.of([shape_pieces(s) for s in shapes]))
+    return _PIECE_SETS[key][1]
 
 
 _ROBOT_CACHE: dict[tuple, _RobotSpheres] = {}
