@@ -762,6 +762,19 @@ def link_motion(q, dq, parent, placement, axis, prismatic, l_joint, l_local, l_r
 
 
 @_inlined
+def _axis_distance(T, j, axis, x0, x1, x2):
+    """Distance from the world point (x0, x1, x2) to the axis of revolute joint j at the
+    joint transforms T."""
+    a0 = T[j, 0, 0] * axis[j, 0] + T[j, 0, 1] * axis[j, 1] + T[j, 0, 2] * axis[j, 2]
+    a1 = T[j, 1, 0] * axis[j, 0] + T[j, 1, 1] * axis[j, 1] + T[j, 1, 2] * axis[j, 2]
+    a2 = T[j, 2, 0] * axis[j, 0] + T[j, 2, 1] * axis[j, 1] + T[j, 2, 2] * axis[j, 2]
+    v0, v1, v2 = x0 - T[j, 0, 3], x1 - T[j, 1, 3], x2 - T[j, 2, 3]
+    along = v0 * a0 + v1 * a1 + v2 * a2
+    r0, r1, r2 = v0 - along * a0, v1 - along * a1, v2 - along * a2
+    return np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+
+
+@_inlined
 def _motion_row(T, l, dq, span, axis, prismatic, l_joint, l_local, l_radius, carried, out):
     """Row l of link_motion at the joint transforms T, into out (J,)."""
     center = np.empty(3)
@@ -774,15 +787,19 @@ def _motion_row(T, l, dq, span, axis, prismatic, l_joint, l_local, l_radius, car
         if prismatic[j]:
             reach = 1.0
         else:
-            a0 = T[j, 0, 0] * axis[j, 0] + T[j, 0, 1] * axis[j, 1] + T[j, 0, 2] * axis[j, 2]
-            a1 = T[j, 1, 0] * axis[j, 0] + T[j, 1, 1] * axis[j, 1] + T[j, 1, 2] * axis[j, 2]
-            a2 = T[j, 2, 0] * axis[j, 0] + T[j, 2, 1] * axis[j, 1] + T[j, 2, 2] * axis[j, 2]
-            v0, v1, v2 = center[0] - T[j, 0, 3], center[1] - T[j, 1, 3], center[2] - T[j, 2, 3]
-            along = v0 * a0 + v1 * a1 + v2 * a2
-            r0, r1, r2 = v0 - along * a0, v1 - along * a1, v2 - along * a2
-            reach = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) + l_radius[l] + span * deeper
+            reach = (_axis_distance(T, j, axis, center[0], center[1], center[2]) + l_radius[l]
+                     + span * deeper)
         deeper += dq[j - 1] * reach
     out[0] = deeper
+
+
+@_inlined
+def _table_node(q, joints, lo, h, i1, i2):
+    """q at node (i1, i2) of a clearance table: joints[m] at lo[m] + i_m h[m] (joints[1] = 0:
+    one joint); the other joints as they are."""
+    q[joints[0] - 1] = lo[0] + i1 * h[0]
+    if joints[1] > 0:
+        q[joints[1] - 1] = lo[1] + i2 * h[1]
 
 
 @njit(cache=True)
@@ -827,9 +844,7 @@ def pair_table(floats, ints, p, joints, lo, h, n, rho, lip, cap):
     out = np.empty((n[0] * n[1], 3))
     for i1 in range(n[0]):
         for i2 in range(n[1]):
-            q[joints[0] - 1] = lo[0] + i1 * h[0]
-            if joints[1] > 0:
-                q[joints[1] - 1] = lo[1] + i2 * h[1]
+            _table_node(q, joints, lo, h, i1, i2)
             _joint_transforms(q, parent, placement, axis, prismatic, T)
             for l in (la, lb):
                 for g in range(l_gfirst[l], l_glast[l]):

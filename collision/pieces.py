@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-from zenplan.collision.fast import _joint_transforms
+from zenplan.collision.fast import _axis_distance, _joint_transforms, _table_node
 from zenplan.worlds.model import Shape
 
 MAX_PIECES = 64            # pieces per mesh at most
@@ -503,13 +503,7 @@ def _piece_rates(T, pose, first, last, C, R, body, c, dq, span, axis, prismatic,
             if prismatic[j]:
                 reach = 1.0
             else:
-                a0 = T[j, 0, 0] * axis[j, 0] + T[j, 0, 1] * axis[j, 1] + T[j, 0, 2] * axis[j, 2]
-                a1 = T[j, 1, 0] * axis[j, 0] + T[j, 1, 1] * axis[j, 1] + T[j, 1, 2] * axis[j, 2]
-                a2 = T[j, 2, 0] * axis[j, 0] + T[j, 2, 1] * axis[j, 1] + T[j, 2, 2] * axis[j, 2]
-                v0, v1, v2 = x0 - T[j, 0, 3], x1 - T[j, 1, 3], x2 - T[j, 2, 3]
-                along = v0 * a0 + v1 * a1 + v2 * a2
-                r0, r1, r2 = v0 - along * a0, v1 - along * a1, v2 - along * a2
-                reach = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) + R[k] + span * deeper
+                reach = _axis_distance(T, j, axis, x0, x1, x2) + R[k] + span * deeper
             deeper += dq[j - 1] * reach
         out[k - first] = deeper
 
@@ -715,9 +709,7 @@ def pair_table(parent, placement, axis, prismatic, g_joint, g_local, a_geometrie
     out = np.empty((n[0] * n[1], 3))
     for i1 in range(n[0]):
         for i2 in range(n[1]):
-            q[joints[0] - 1] = lo[0] + i1 * h[0]
-            if joints[1] > 0:
-                q[joints[1] - 1] = lo[1] + i2 * h[1]
+            _table_node(q, joints, lo, h, i1, i2)
             _joint_transforms(q, parent, placement, axis, prismatic, T)
             for x in range(a_geometries.shape[0]):
                 _place_geometry(T, g_joint, g_local, a_geometries[x], poses[a_geometries[x]])
