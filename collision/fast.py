@@ -297,8 +297,9 @@ def _obstacle_gap(p, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs
 
 @_inlined
 def _table_clearance(q, meta, grid, nodes):
-    """Lower bound from a pair's clearance table (`pair_table`) on the clearance of the
-    pair's spheres at q; -inf when q is outside the table's range."""
+    """Lower bound from a pair's clearance table at q: on the clearance of the pair's spheres
+    (`pair_table`) or of its geometries (a table from convex pieces, pieces.pair_table), so
+    on the distance of its geometries either way; -inf when q is outside the table's range."""
     j1, n1, j2, n2 = meta[1], meta[2], meta[3], meta[4]
     i1 = min(max(int(np.floor((q[j1 - 1] - grid[0]) / grid[1] + 0.5)), 0), n1 - 1)
     d1 = abs(q[j1 - 1] - (grid[0] + i1 * grid[1]))
