@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from zenplan.collision import CollisionChecker, Contact
+from zenplan.collision import CollisionChecker, Contact, fast
 from zenplan.worlds import load_world
 
 from dense_check import DenseChecker
@@ -115,3 +115,57 @@ def test_rigidly_attached_parts_are_checked_once(tmp_path):
         assert d == pytest.approx(checker.rigid.clearance.distance, abs=1e-9)
         assert checker.clearance(q).distance <= d + 1e-12
     assert checker.is_valid(np.array([0.0, 0.0]))   # the clamp's overlap is not a collision
+
+
+INERTIA = '<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'
+CLOSE_URDF = f"""<robot name="close">
+  <link name="base">
+    <collision><origin xyz="0 0 0.05"/><geometry><box size="1.4 1.4 0.1"/></geometry></collision>
+    <collision><origin xyz="0.1 0.1 0.125"/><geometry><box size="0.02 0.02 0.05"/></geometry></collision>
+  </link>
+  <link name="shoulder">{INERTIA}
+    <collision><origin xyz="0 0 0.2"/><geometry><box size="0.04 0.04 0.04"/></geometry></collision></link>
+  <link name="link1">{INERTIA}
+    <collision><origin xyz="0.075 0 0.025"/><geometry><box size="0.15 0.05 0.05"/></geometry></collision>
+    <collision><origin xyz="0.375 0 0.055"/><geometry><box size="0.45 0.05 0.05"/></geometry></collision></link>
+  <link name="link2">{INERTIA}
+    <collision><origin xyz="0.1 0 0.025"/><geometry><box size="0.2 0.04 0.04"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="shoulder"/><origin xyz="0 0 0.105"/>
+    <axis xyz="0 0 1"/><limit lower="-1.5" upper="1.5" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="shoulder"/><child link="link1"/>
+    <axis xyz="0 0 1"/><limit lower="-0.5" upper="0.5" effort="10" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="link1"/><child link="link2"/><origin xyz="0.6 0 0.065"/>
+    <axis xyz="0 0 1"/><limit lower="-2.5" upper="2.5" effort="10" velocity="1"/></joint>
+</robot>"""
+
+
+def test_a_pair_close_by_design_is_cleared_by_the_fast_layer_and_edges_stay_exact(tmp_path):
+    """link1 (two joints from the base, as a UR arm's upper arm) sweeps its inner part 5 mm
+    above the base plate in every configuration, and hits a bump on the plate near
+    j1 + j2 = pi/4. The spheres bulge out by
+    more than 5 mm, so only the pair's clearance table from convex pieces lets the sphere
+    layer clear that pair without the exact one (TABLE_WEAK = 1 turns it off: this test
+    then fails); states and edges agree with independent FCL checked every 1 mrad."""
+    (tmp_path / "close.urdf").write_text(CLOSE_URDF)
+    (tmp_path / "w.toml").write_text('[robot]\nurdf = "close.urdf"\nacceleration_limits = [1.0, 1.0, 1.0]\n')
+    world = load_world(str(tmp_path / "w.toml"))
+    checker = CollisionChecker(world)
+    dense = DenseChecker(world)
+    names = [b.name for b in checker.bodies]
+    pair = checker.checked_pairs.index(tuple(sorted((names.index("base"), names.index("link1")))))
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(world.robot.lower, world.robot.upper, (400, 3))
+    valid = checker.check_states(Q)
+    assert list(valid) == [not dense.in_collision(q) for q in Q]
+    assert 0 < (~valid).sum() < 0.3 * len(Q)
+    flags = np.empty((len(Q), len(checker.bodies) + len(checker.checked_pairs)), dtype=np.uint8)
+    fast.states_flags(np.ascontiguousarray(Q), *checker._args, flags)
+    assert flags[valid, len(checker.bodies) + pair].mean() < 0.2
+    free = Q[valid]
+    outcomes = []
+    for qa, qb in zip(free[:60], free[1:61]):
+        ok = checker.check_edge(qa, qb)
+        if ok:
+            assert not dense.path_collides(np.array([qa, qb]), 1e-3), (qa, qb)
+        outcomes.append(ok)
+    assert 5 < sum(outcomes) < len(outcomes) - 5
