@@ -427,7 +427,7 @@ class CollisionChecker:
                       t_meta=np.zeros((P, 6)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)),
                       **self._witness_arrays())
         if tables:
-            arrays.update(self._pair_tables(lambda: fast.pack(arrays), robot.tables))
+            arrays.update(self._pair_tables(lambda: fast.pack(arrays), robot))
         self._whole = arrays["v_whole"].astype(bool)
         # the sphere-layer model, packed as the kernels of collision/fast.py take it
         self._args = fast.pack(arrays)
@@ -478,18 +478,18 @@ class CollisionChecker:
                     w_pose=np.array(poses).reshape(-1, 3, 4), w_size=np.array(sizes).reshape(-1, 3),
                     w_skip=self._ignored[:, columns].reshape(len(self.bodies), len(columns)))
 
-    def _pair_tables(self, packing, tables: dict) -> dict:
-        """Clearance tables (fast.pair_table) of the checked pairs whose relative pose hangs
-        on one or two revolute joints with finite limits, as the packed fields t_meta, t_grid
-        and t_nodes; shared between the checkers of one robot (`tables`, by pair, bodies and
-        common joint; the fields by the checked pairs: worlds of one robot usually check the
-        same), between robots with the same spheres (_TABLE_CACHE) and between processes
-        (collision/disk_cache.py). packing() gives the packed sphere model a new table is
-        built from."""
-        fields_key = ("fields", self._pairs.tobytes())
-        if fields_key not in tables:
-            tables[fields_key] = self._pair_table_fields(packing, tables)
-        return tables[fields_key]
+    def _pair_tables(self, packing, robot: _RobotSpheres) -> dict:
+        """Clearance tables (fast.pair_table, pieces.pair_table) of the checked pairs whose
+        relative pose hangs on one or two revolute joints with finite limits, as the packed
+        fields t_meta, t_grid and t_nodes; shared between the checkers of one robot
+        (robot.tables by pair, bodies and common joint; robot.table_fields by the checked
+        pairs: worlds of one robot usually check the same), between robots with the same
+        spheres (_TABLE_CACHE) and between processes (collision/disk_cache.py). packing()
+        gives the packed sphere model a new table is built from."""
+        key = self._pairs.tobytes()
+        if key not in robot.table_fields:
+            robot.table_fields[key] = self._pair_table_fields(packing, robot.tables)
+        return robot.table_fields[key]
 
     def _pair_table_fields(self, packing, tables: dict) -> dict:
         P = len(self._pairs)
@@ -1057,8 +1057,8 @@ class _RobotSpheres:
     """The robot's half of the sphere layer, the same in every world of one robot (one
     model, one set of bodies): the kinematic chain, spheres grouped per link, sweep bounds
     and which joints carry each body; `tables` fills with the self-collision clearance
-    tables of the pairs the worlds check, by (body, body, common joint), and with their
-    packed fields, by the checked pairs ("fields", pairs)."""
+    tables of the pairs the worlds check, by (body, body, common joint), `table_fields`
+    with their packed fields, by the checked pairs."""
 
     chain: tuple
     s_joint: np.ndarray
@@ -1071,6 +1071,7 @@ class _RobotSpheres:
     l_sweep: np.ndarray
     carried: np.ndarray
     tables: dict
+    table_fields: dict
     keep: tuple          # the model and bodies the entry was built from (their ids are its key)
 
 
@@ -1166,7 +1167,7 @@ def _new_robot_spheres(model: pin.Model, bodies: list[_Body], lower: np.ndarray,
             carried[b, j] = 1
             j = model.parents[j]
     return _RobotSpheres(chain, s_joint, s_local, s_radius, s_group, groups, links, sweep,
-                         l_sweep, carried, {}, (model, tuple(bodies)))
+                         l_sweep, carried, {}, {}, (model, tuple(bodies)))
 
 
 def _sweep_bounds(chain, lower: np.ndarray, upper: np.ndarray, joints: np.ndarray,

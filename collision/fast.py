@@ -611,7 +611,7 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                         if not all_failures:
                             break
                         row[L + p] = 1
-            if free or (split and not (coherent and lasting)):
+            if free or (split and not lasting):
                 break
         if free or mode == _STATES:
             continue
@@ -909,6 +909,17 @@ def first_witness(Q, flags, floats, ints):
     return -1
 
 
+@_inlined
+def _place_geometry(T, g_joint, g_local, g, out):
+    """out (3, 4) = world pose of robot geometry g (g_local[g] in the frame of joint
+    g_joint[g]) at the joint transforms T."""
+    A, X = T[g_joint[g]], g_local[g]
+    for r in range(3):
+        for c in range(4):
+            out[r, c] = A[r, 0] * X[0, c] + A[r, 1] * X[1, c] + A[r, 2] * X[2, c]
+        out[r, 3] += A[r, 3]
+
+
 @njit(cache=True)
 def geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, o_spheres, g_reach,
                    g_skip, out, bounds):
@@ -919,12 +930,8 @@ def geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, o_sp
     T = np.empty((parent.shape[0], 3, 4))
     _joint_transforms(q, parent, placement, axis, prismatic, T)
     for k in range(g_joint.shape[0]):
-        A, L, X = T[g_joint[k]], g_local[k], out[k]
-        for i in range(3):
-            a0, a1, a2 = A[i, 0], A[i, 1], A[i, 2]
-            for c in range(4):
-                X[i, c] = a0 * L[0, c] + a1 * L[1, c] + a2 * L[2, c]
-            X[i, 3] += A[i, 3]
+        _place_geometry(T, g_joint, g_local, k, out[k])
+        X = out[k]
         for o in range(o_spheres.shape[0]):
             if g_skip[k, o]:
                 bounds[k, o] = np.inf

@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-from zenplan.collision.fast import _axis_distance, _joint_transforms, _table_node
+from zenplan.collision.fast import _axis_distance, _joint_transforms, _place_geometry, _table_node
 from zenplan.worlds.model import Shape
 
 MAX_PIECES = 64            # pieces per mesh at most
@@ -475,27 +475,20 @@ def _piece_pair(V, F, L, I, W, AF, AL, A, i, Ta, ci, VB, FB, LB, IB, WB, AFB, AL
 
 
 @_inlined
-def _place_geometry(T, g_joint, g_local, g, out):
-    """out (3, 4) = world pose of robot geometry g at the joint transforms T."""
-    A, X = T[g_joint[g]], g_local[g]
-    for r in range(3):
-        for c in range(4):
-            out[r, c] = A[r, 0] * X[0, c] + A[r, 1] * X[1, c] + A[r, 2] * X[2, c]
-        out[r, 3] += A[r, 3]
-
-
-@_inlined
-def _piece_rates(T, pose, first, last, C, R, body, c, dq, span, axis, prismatic, carried, out):
+def _piece_rates(T, pose, first, last, C, R, body, c, dq, span, axis, prismatic, carried, out,
+                 centres):
     """out[k - first] = how far any point of piece k (of a geometry of `body` placed at
     pose) moves per unit of edge parameter along the joint velocity dq, anywhere within
     `span` (edge parameter) of the joint transforms T, through the joints deeper than c:
     as fast.link_motion for a link, from the piece's bounding sphere (C[k], R[k]) instead
     of the link's. Joint j moves a point by at most |dq_j| times its distance to j's axis,
-    that distance measured at T plus what the deeper joints move the point within the span."""
+    that distance measured at T plus what the deeper joints move the point within the span.
+    centres[k] = the piece's centre in the world, on the way."""
     for k in range(first, last):
-        x0 = pose[0, 0] * C[k, 0] + pose[0, 1] * C[k, 1] + pose[0, 2] * C[k, 2] + pose[0, 3]
-        x1 = pose[1, 0] * C[k, 0] + pose[1, 1] * C[k, 1] + pose[1, 2] * C[k, 2] + pose[1, 3]
-        x2 = pose[2, 0] * C[k, 0] + pose[2, 1] * C[k, 1] + pose[2, 2] * C[k, 2] + pose[2, 3]
+        for r in range(3):
+            centres[k, r] = (pose[r, 0] * C[k, 0] + pose[r, 1] * C[k, 1] + pose[r, 2] * C[k, 2]
+                             + pose[r, 3])
+        x0, x1, x2 = centres[k, 0], centres[k, 1], centres[k, 2]
         deeper = 0.0
         for j in range(T.shape[0] - 1, c, -1):
             if not carried[body, j]:
@@ -510,14 +503,14 @@ def _piece_rates(T, pose, first, last, C, R, body, c, dq, span, axis, prismatic,
 
 @_inlined
 def _place_with_rates(T, geometries, body, c, dq, span, axis, prismatic, g_joint, g_local,
-                      carried, C, R, PF, PL, poses, rates):
-    """poses[g] and rates[PF[g]:PL[g]] (`_piece_rates`) of the geometries of `body` at the
-    joint transforms T."""
+                      carried, C, R, PF, PL, poses, rates, centres):
+    """poses[g], rates[PF[g]:PL[g]] and the pieces' world centres (`_piece_rates`) of the
+    geometries of `body` at the joint transforms T."""
     for x in range(geometries.shape[0]):
         g = geometries[x]
         _place_geometry(T, g_joint, g_local, g, poses[g])
         _piece_rates(T, poses[g], PF[g], PL[g], C, R, body, c, dq, span, axis, prismatic,
-                     carried, rates[PF[g]:PL[g]])
+                     carried, rates[PF[g]:PL[g]], centres)
 
 
 @njit(cache=True)
@@ -538,7 +531,7 @@ def certify_pair(qa, qb, start, end, i, j, c, a_geometries, b_geometries, least,
     q = np.empty(qa.shape[0])
     T = np.empty((parent.shape[0], 3, 4))
     poses = np.empty((g_joint.shape[0], 3, 4))
-    rates = np.empty(R.shape[0])
+    rates, centres = np.empty(R.shape[0]), np.empty((R.shape[0], 3))
     covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
     span = end - start
     hints = np.full((a_geometries.shape[0], b_geometries.shape[0]), -1)   # nearest pairs
@@ -548,9 +541,9 @@ def certify_pair(qa, qb, start, end, i, j, c, a_geometries, b_geometries, least,
             q[k] = qa[k] + t * (qb[k] - qa[k])
         _joint_transforms(q, parent, placement, axis, prismatic, T)
         _place_with_rates(T, a_geometries, i, c, dq, span, axis, prismatic, g_joint, g_local,
-                          carried, C, R, PF, PL, poses, rates)
+                          carried, C, R, PF, PL, poses, rates, centres)
         _place_with_rates(T, b_geometries, j, c, dq, span, axis, prismatic, g_joint, g_local,
-                          carried, C, R, PF, PL, poses, rates)
+                          carried, C, R, PF, PL, poses, rates, centres)
         a = np.inf
         for x in range(a_geometries.shape[0]):
             ga = a_geometries[x]
@@ -616,6 +609,7 @@ def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, place
     T = np.empty((parent.shape[0], 3, 4))
     poses = np.empty((g_joint.shape[0], 3, 4))
     rates, still = np.empty(R.shape[0]), np.zeros(RO.shape[0])     # obstacles do not move
+    centres = np.empty((R.shape[0], 3))
     covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
     span = end - start
     hints = np.full((geometries.shape[0], o_pose.shape[0]), -1)     # nearest piece pairs
@@ -625,13 +619,13 @@ def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, place
             q[k] = qa[k] + t * (qb[k] - qa[k])
         _joint_transforms(q, parent, placement, axis, prismatic, T)
         _place_with_rates(T, geometries, b, 0, dq, span, axis, prismatic, g_joint, g_local,
-                          carried, C, R, PF, PL, poses, rates)
+                          carried, C, R, PF, PL, poses, rates, centres)
         a = np.inf
         for x in range(geometries.shape[0]):
             ga = geometries[x]
             # obstacles nearest first by bounding spheres (over the fastest piece's rate),
             # until the next cannot certify less
-            c = _placed(poses[ga], C[PF[ga]:PL[ga]])
+            c = centres[PF[ga]:PL[ga]]
             reach, fastest = 0.0, 1e-12
             cx = cy = cz = 0.0
             for k in range(c.shape[0]):

@@ -196,7 +196,7 @@ def _assert_same_yaml(expected: Path, written: Path) -> None:
             assert isinstance(b, list) and len(a) == len(b), where
             for k, (x, y) in enumerate(zip(a, b)):
                 walk(x, y, f"{where}[{k}]")
-        elif isinstance(a, float) and not isinstance(a, bool):
+        elif isinstance(a, float):
             assert b == pytest.approx(a, rel=1e-12, abs=1e-12), where
         else:
             assert a == b, where
