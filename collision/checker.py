@@ -811,6 +811,13 @@ class CollisionChecker:
             advance.update(self._advances(q, dq, speeds, *distances))
         return min(advance.values(), default=np.inf)
 
+    def world_clearance_bound(self, q: np.ndarray, bodies) -> float:
+        """A lower bound (m, padding subtracted) on the clearance to the world at q (dof,)
+        rad of the given bodies (indices into `bodies`): their convex stand-ins' distances,
+        no exact mesh; cheap (planner/escape.py's test of a tip being out)."""
+        world, _ = self._body_clearances(np.array(q, dtype=float), list(bodies), [], exact=False)
+        return min(world.values(), default=np.inf)
+
     def _piece_clearances(self, pairs) -> dict:
         """{pair index: lower bound (m) on its distance} from the convex pieces of its
         geometries (collision/pieces.py), at the poses `_place` last computed."""

@@ -14,6 +14,7 @@ from ompl import util as ou
 
 from zenplan.collision import CollisionChecker
 from zenplan.errors import PlanningFailed, PlanningTimedOut
+from zenplan.planner.escape import confined, escape_path
 from zenplan.planner.options import PlannerOptions
 from zenplan.planner.registry import PLANNERS
 from zenplan.planner.result import PlanResult
@@ -30,7 +31,8 @@ class _EdgeValidator(ob.MotionValidator):
     path's re-validation does not certify them again, and the refused ones (`refused`).
     The simplification passes and the planner ask about the same edge again (on the Panda's
     box and bookshelf families 6-16% of the questions, 16-24% of the edge-checking time);
-    those get the remembered answer. `edges` counts the edges checked."""
+    those get the remembered answer. `edges` counts the edges checked; `stop_at` ends a
+    solve after a number of them (see _solve)."""
 
     def __init__(self, si: ob.SpaceInformation, checker: CollisionChecker, dof: int):
         super().__init__(si)
@@ -38,6 +40,9 @@ class _EdgeValidator(ob.MotionValidator):
         self._dof = dof
         self.edges = 0
         self.deadline = math.inf
+        # (edges, problem, termination condition): the condition is ended once this many
+        # edges are checked without an exact solution (the escape budget, see _solve)
+        self.stop_at: tuple | None = None
         self.certified: set[tuple[bytes, bytes]] = set()
         self.refused: set[tuple[bytes, bytes]] = set()
 
@@ -51,6 +56,11 @@ class _EdgeValidator(ob.MotionValidator):
         if key in self.refused:
             return False
         self.edges += 1
+        if self.stop_at is not None and self.edges >= self.stop_at[0]:
+            edge_budget, pdef, condition = self.stop_at
+            if not pdef.hasExactSolution():
+                condition.terminate()
+                self.stop_at = None
         if not self._checker.check_edge(qa, qb):
             self.refused.add(key)
             return False
@@ -140,18 +150,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     edges_before, states_before = validator.edges, setup.states_checked[0]
     setup.queries += 1
 
-    pdef = ob.ProblemDefinition(si)
-    pdef.addStartState(_state(si, start))
     goals = np.atleast_2d(goals)
-    if len(goals) == 1:
-        pdef.setGoalState(_state(si, goals[0]))
-    else:
-        goal_set = ob.GoalStates(si)
-        for g in goals:
-            goal_set.addState(_state(si, g))
-        pdef.setGoal(goal_set)
-    if spec.optimizing:
-        pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    pdef = _problem(si, spec, [start], goals)
     planner.setProblemDefinition(pdef)
     planner.setup()
 
@@ -159,12 +159,32 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     validator.refused.clear()
     t0 = time.perf_counter()
     time_limit = float(options.time_limit)
-    if spec.optimizing and options.stop_on_first_solution:
-        status = planner.solve(ob.plannerOrTerminationCondition(
-            ob.timedPlannerTerminationCondition(time_limit),
-            ob.exactSolnPlannerTerminationCondition(pdef)))
-    else:
-        status = planner.solve(time_limit)
+    deadline = t0 + time_limit
+    # optimizing planners keep their whole time (their solutions reach the problem only when
+    # solve returns, so an edge budget would cut their optimization short): no escapes
+    escaping = (options.escape and not spec.optimizing
+                and any(confined(checker, q) for q in (start, *goals)))
+    budget = validator.edges + options.escape_after if escaping else None
+    status = _solve(planner, pdef, spec, options, deadline, validator, budget)
+    escapes, escape_stats = ([], []), {}
+    if escaping and not pdef.hasExactSolution() and time.perf_counter() < deadline:
+        t_escape = time.perf_counter()
+        escapes = (_escapes(checker, [start], validator, deadline),
+                   _escapes(checker, goals, validator, deadline))
+        escape_stats = {"escape_time_s": time.perf_counter() - t_escape,
+                        "escapes_found": len(escapes[0]) + len(escapes[1])}
+        # a new query (not every planner resumes a stopped solve): the escapes' ends as
+        # extra starts and goals, the goals' first (RRT-Connect adds a further goal state
+        # only once its goal tree has grown, which a confined goal's tree hardly does)
+        pdef = _problem(si, spec, [start, *(e[-1] for e in escapes[0])],
+                        [*(e[-1] for e in escapes[1]), *goals])
+        if spec.multi_query:
+            planner.clearQuery()        # the roadmap stays
+        else:
+            planner.clear()
+        planner.setProblemDefinition(pdef)
+        planner.setup()
+        status = _solve(planner, pdef, spec, options, deadline, validator, None)
     planning_time = time.perf_counter() - t0
     status_type = status.getStatus()
     if status_type != ob.PlannerStatus.EXACT_SOLUTION or not pdef.hasExactSolution():
@@ -174,6 +194,9 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
         raise PlanningFailed(f"{options.type} stopped without a solution: {status.asString()}")
 
     path = pdef.getSolutionPath()
+    used = _splice_escapes(si, path, dof, *escapes)
+    if escape_stats:
+        escape_stats["escapes_used"] = used
     t1 = time.perf_counter()
     passes = 0
     if options.simplify:
@@ -206,12 +229,82 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
         raise PlanningFailed("the planner's path failed re-validation")
     stats = {"states_checked": setup.states_checked[0] - states_before,
              "edges_checked": validator.edges - edges_before, "waypoints": len(waypoints),
-             "simplify_passes": passes}
+             "simplify_passes": passes, **escape_stats}
     if spec.multi_query:
         stats.update(roadmap_milestones=planner.milestoneCount(), roadmap_edges=planner.edgeCount(),
                      roadmap_reused=reused, roadmap_queries=setup.queries)
     return PlanResult(path=waypoints, seed=seed, planning_time=planning_time,
                       simplify_time=simplify_time, stats=stats)
+
+
+def _problem(si: ob.SpaceInformation, spec, starts, goals) -> ob.ProblemDefinition:
+    """A query from the start states (the first is the request's) to any of the goals."""
+    pdef = ob.ProblemDefinition(si)
+    for q in starts:
+        pdef.addStartState(_state(si, q))
+    if len(goals) == 1:
+        pdef.setGoalState(_state(si, goals[0]))
+    else:
+        goal_set = ob.GoalStates(si)
+        for g in goals:
+            goal_set.addState(_state(si, g))
+        pdef.setGoal(goal_set)
+    if spec.optimizing:
+        pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    return pdef
+
+
+def _solve(planner, pdef, spec, options: PlannerOptions, deadline: float,
+           validator: _EdgeValidator, edge_budget: int | None):
+    """planner.solve until `deadline` (time.perf_counter() s), an optimizing planner's
+    first solution when options.stop_on_first_solution, or, with `edge_budget`, once the
+    validator has checked that many edges without an exact solution. Every condition is
+    OMPL's own, evaluated without Python: PRM evaluates it on a thread of its own, which
+    would wait for the GIL that solve holds while it joins that thread."""
+    condition = ob.timedPlannerTerminationCondition(max(deadline - time.perf_counter(), 0.0))
+    if spec.optimizing and options.stop_on_first_solution:
+        condition = ob.plannerOrTerminationCondition(
+            condition, ob.exactSolnPlannerTerminationCondition(pdef))
+    validator.stop_at = None if edge_budget is None else (edge_budget, pdef, condition)
+    try:
+        return planner.solve(condition)
+    finally:
+        validator.stop_at = None
+
+
+def _escapes(checker: CollisionChecker, states, validator: _EdgeValidator,
+             deadline: float) -> list[np.ndarray]:
+    """The escape motions (planner/escape.py) of the states that have one, each (K, dof)
+    from its state; their edges, certified on the way, join the validator's memory."""
+    found = []
+    for q in states:
+        path = escape_path(checker, q, deadline)
+        if path is not None:
+            found.append(path)
+            validator.certified.update(_edge_key(a, b) for a, b in zip(path[:-1], path[1:]))
+    return found
+
+
+def _splice_escapes(si: ob.SpaceInformation, path, dof: int, starts: list[np.ndarray],
+                    goals: list[np.ndarray]) -> int:
+    """Extend a solution that begins at a start escape's end back along it to the start, and
+    one that ends at a goal escape's end on along it to the goal; the number extended."""
+    used = 0
+    first = _to_array(path.getState(0), dof)
+    for escape in starts:
+        if np.array_equal(first, escape[-1]):
+            for q in escape[-2::-1]:
+                path.prepend(_state(si, q))
+            used += 1
+            break
+    last = _to_array(path.getState(path.getStateCount() - 1), dof)
+    for escape in goals:
+        if np.array_equal(last, escape[-1]):
+            for q in escape[-2::-1]:
+                path.append(_state(si, q))
+            used += 1
+            break
+    return used
 
 
 def _new_setup(checker: CollisionChecker, options: PlannerOptions) -> _Setup:

@@ -37,6 +37,13 @@ class PlannerOptions:
     fresh_roadmap: bool = option(False, "prm, prmstar: build a new roadmap instead of reusing "
                                         "(and growing) the one earlier queries on this world "
                                         "built; only a fresh roadmap is reproducible from the seed")
+    escape: bool = option(True, "non-optimizing OMPL planners: when not solved within the first "
+                                "escape_after edge checks, take the arm's tip straight out of "
+                                "a confined start or goal (along the last joint's axis, else "
+                                "up) and plan to there as well, the path coming back along it "
+                                "(planner/escape.py)")
+    escape_after: int = option(500, "edge checks before the escape motions are tried",
+                               minimum=0, maximum=10**9)
     resolution: float = option(DEFAULT_RESOLUTION, "largest joint step between the states an "
                                                    "edge check starts from (edges are "
                                                    "certified in between)",

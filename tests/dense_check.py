@@ -60,9 +60,10 @@ class DenseChecker:
     def in_collision(self, q) -> bool:
         self._place(q)
         req = fcl.CollisionRequest()
-        for obj in self.objects:
-            for obstacle in self.obstacles:
-                if fcl.collide(obj, obstacle, req, fcl.CollisionResult()):
+        for link, obj in zip(self.links, self.objects):
+            for o, obstacle in zip(self.world.obstacles, self.obstacles):
+                if (frozenset((link, o.name)) not in self.world.allowed_collisions
+                        and fcl.collide(obj, obstacle, req, fcl.CollisionResult())):
                     return True
         return any(fcl.collide(self.objects[i], self.objects[j], req, fcl.CollisionResult())
                    for i, j in self.pairs)
