@@ -3,7 +3,7 @@
 A goal inside a box, a cage or a shelf compartment is reached through an opening a few
 centimetres wider than the hand. RRT-Connect's tree from such a goal grows only through
 that opening, rarely, and the trees seldom meet (the Panda's generated cage family: 4 of 20
-solved within 5 s, roboplan 5 of 20). The way a gripper comes in is known, though: along
+solved within 5 s, roboplan 5 of 20; 16 with escape motions). The way a gripper comes in is known, though: along
 its own axis. An escape motion moves the tip of the arm (the child link of the last joint,
 with everything fixed to it: hand, fingers, tool, attached objects) along a straight line
 in the world with its orientation kept, first back along the last joint's axis (away from
@@ -36,6 +36,7 @@ PARTIAL_STEPS = 4      # steps: an escape that gets no further than this is none
 DAMPING = 1e-2         # m or rad: lambda of the damped least-squares step
 LIMIT_ZONE = 0.3       # rad (m): a joint closer than this to a limit is weighted down
 LINE_TOLERANCE = 1e-3  # m, rad: a step whose tip pose misses its target by more fails
+CONVERGED = 1e-6       # m, rad: a step's iterations stop this close to the target
 NEWTON_ITERATIONS = 4  # least-squares iterations per step
 
 
@@ -54,16 +55,16 @@ def escape_path(checker, q: np.ndarray, deadline: float = math.inf) -> np.ndarra
     tips = tip_bodies(checker)
     pin.forwardKinematics(model, data, q)
     pin.updateFramePlacements(model, data)
-    start = data.oMi[tip_joint].copy()
-    axis = start.rotation @ _joint_axis(model.joints[tip_joint])
+    tip_pose = data.oMi[tip_joint].copy()
+    axis = tip_pose.rotation @ _joint_axis(model.joints[tip_joint])
     # the side of the joint the tip's geometry lies on: the tool points that way
     centres = [data.oMf[checker.bodies[b].frame].act(g.pose[:3, :3] @ _centre(g.shape) + g.pose[:3, 3])
                for b in tips for g in checker.bodies[b].geometries]
-    ahead = float(np.mean([(c - start.translation) @ axis for c in centres]))
+    ahead = float(np.mean([(c - tip_pose.translation) @ axis for c in centres]))
     back = -axis if ahead >= 0.0 else axis
     best, best_clearance = None, -np.inf
     for direction in (back, np.array([0.0, 0.0, 1.0])):
-        path, clearance = _straight_out(checker, model, data, tip_joint, tips, q, start,
+        path, clearance = _straight_out(checker, model, data, tip_joint, tips, q, tip_pose,
                                         direction, deadline)
         if clearance >= CLEARANCE:
             return path
@@ -87,7 +88,7 @@ def confined(checker, q: np.ndarray) -> bool:
 
 
 def _straight_out(checker, model, data, tip_joint: int, tips: list[int], q: np.ndarray,
-                  start: pin.SE3, direction: np.ndarray, deadline: float
+                  tip_pose: pin.SE3, direction: np.ndarray, deadline: float
                   ) -> tuple[np.ndarray, float]:
     """(path from q along direction as far as it goes, the tip's clearance bound at its
     end): out once the bound reaches CLEARANCE, else stopped by a step that fails."""
@@ -96,7 +97,7 @@ def _straight_out(checker, model, data, tip_joint: int, tips: list[int], q: np.n
     for k in range(1, int(round(DISTANCE / STEP)) + 1):
         if time.perf_counter() >= deadline:
             break
-        target = pin.SE3(start.rotation, start.translation + direction * (k * STEP))
+        target = pin.SE3(tip_pose.rotation, tip_pose.translation + direction * (k * STEP))
         nxt = _solve_step(model, data, tip_joint, target, path[-1], lower, upper)
         if nxt is None or not checker.check_edge(path[-1], nxt):
             break
@@ -111,11 +112,8 @@ def _solve_step(model, data, joint: int, target: pin.SE3, q: np.ndarray, lower, 
     """q moved so that `joint`'s frame is at `target` (within LINE_TOLERANCE), or None."""
     q = q.copy()
     for _ in range(NEWTON_ITERATIONS):
-        pin.forwardKinematics(model, data, q)
-        here = data.oMi[joint]
-        error = np.concatenate([target.translation - here.translation,
-                                pin.log3(target.rotation @ here.rotation.T)])
-        if np.abs(error).max() <= LINE_TOLERANCE * 1e-3:
+        error = _pose_error(model, data, joint, target, q)
+        if np.abs(error).max() <= CONVERGED:
             break
         pin.computeJointJacobians(model, data, q)
         jacobian = pin.getJointJacobian(model, data, joint, pin.LOCAL_WORLD_ALIGNED)
@@ -125,18 +123,24 @@ def _solve_step(model, data, joint: int, target: pin.SE3, q: np.ndarray, lower, 
         step = weighted.T @ np.linalg.solve(weighted @ jacobian.T
                                             + DAMPING ** 2 * np.eye(6), error)
         q = np.clip(q + step, lower, upper)
+    error = _pose_error(model, data, joint, target, q)
+    return q if np.abs(error).max() <= LINE_TOLERANCE else None
+
+
+def _pose_error(model, data, joint: int, target: pin.SE3, q: np.ndarray) -> np.ndarray:
+    """(6,) m, rad: `target` less the pose of `joint`'s frame at q, in world axes (the
+    LOCAL_WORLD_ALIGNED Jacobian's): position difference, then log3 of the rotation."""
     pin.forwardKinematics(model, data, q)
     here = data.oMi[joint]
-    error = np.concatenate([target.translation - here.translation,
-                            pin.log3(target.rotation @ here.rotation.T)])
-    return q if np.abs(error).max() <= LINE_TOLERANCE else None
+    return np.concatenate([target.translation - here.translation,
+                           pin.log3(target.rotation @ here.rotation.T)])
 
 
 def _joint_axis(joint) -> np.ndarray:
     """The axis of a revolute or prismatic pinocchio joint, in its own frame."""
     name = joint.shortname()
     for letter, axis in (("X", (1.0, 0.0, 0.0)), ("Y", (0.0, 1.0, 0.0)), ("Z", (0.0, 0.0, 1.0))):
-        if name.endswith(letter) and not name.endswith("Unaligned"):
+        if name.endswith(letter):          # RX, RY, RZ, PX, ...; not ...Unaligned
             return np.array(axis)
     return np.asarray(joint.extract().axis, dtype=float)
 

@@ -127,6 +127,10 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     With `roadmaps`, PRM and PRM* reuse the roadmap of earlier queries on the same checker
     (unless options.fresh_roadmap); a reused roadmap's samples depend on the queries before,
     so only a fresh one is reproducible from the seed alone.
+    With options.escape, a non-optimizing planner that has checked options.escape_after
+    edges without a solution, while the start's or a goal's tip is confined, starts the
+    query again with the ends of their escape motions (planner/escape.py) as further start
+    and goal states; a path through one comes back along its escape.
     Raises PlanningTimedOut when nothing is found within the time limit and
     PlanningFailed when the planner stops without an exact solution.
     """

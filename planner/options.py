@@ -42,7 +42,7 @@ class PlannerOptions:
                                 "a confined start or goal (along the last joint's axis, else "
                                 "up) and plan to there as well, the path coming back along it "
                                 "(planner/escape.py)")
-    escape_after: int = option(500, "edge checks before the escape motions are tried",
+    escape_after: int = option(200, "edge checks before the escape motions are tried",
                                minimum=0, maximum=10**9)
     resolution: float = option(DEFAULT_RESOLUTION, "largest joint step between the states an "
                                                    "edge check starts from (edges are "
