@@ -294,20 +294,14 @@ def _splice_escapes(si: ob.SpaceInformation, path, dof: int, starts: list[np.nda
     """Extend a solution that begins at a start escape's end back along it to the start, and
     one that ends at a goal escape's end on along it to the goal; the number extended."""
     used = 0
-    first = _to_array(path.getState(0), dof)
-    for escape in starts:
-        if np.array_equal(first, escape[-1]):
-            for q in escape[-2::-1]:
-                path.prepend(_state(si, q))
-            used += 1
-            break
-    last = _to_array(path.getState(path.getStateCount() - 1), dof)
-    for escape in goals:
-        if np.array_equal(last, escape[-1]):
-            for q in escape[-2::-1]:
-                path.append(_state(si, q))
-            used += 1
-            break
+    for escapes, first, extend in ((starts, True, path.prepend), (goals, False, path.append)):
+        end = _to_array(path.getState(0 if first else path.getStateCount() - 1), dof)
+        for escape in escapes:
+            if np.array_equal(end, escape[-1]):
+                for q in escape[-2::-1]:      # prepended one by one: the start comes first
+                    extend(_state(si, q))
+                used += 1
+                break
     return used
 
 

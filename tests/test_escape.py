@@ -95,10 +95,7 @@ def test_a_caged_goal_escapes_straight_back_along_the_tool_axis(caged):
     assert travelled > INSERTION     # the hand is out of the cage
     assert checker.world_clearance_bound(path[-1], tip_bodies(checker)) >= CLEARANCE
     assert confined(checker, goal) and not confined(checker, path[-1])
-    dense = DenseChecker(world)
-    for a, b in zip(path[:-1], path[1:]):
-        for s in np.linspace(0.0, 1.0, 40):
-            assert not dense.in_collision(a + s * (b - a))
+    assert not DenseChecker(world).path_collides(path, 1e-3)
 
 
 def test_a_free_tip_needs_no_escape():
@@ -114,13 +111,19 @@ def test_planning_into_the_cage_goes_through_the_escape(caged):
     result = plan(checker, start, goal, options)
     assert result.stats["escapes_used"] >= 1
     assert np.array_equal(result.path[0], start) and np.array_equal(result.path[-1], goal)
-    dense = DenseChecker(world)
-    for a, b in zip(result.path[:-1], result.path[1:]):
-        steps = int(np.ceil(np.abs(b - a).max() / 2e-3)) + 1
-        for s in np.linspace(0.0, 1.0, steps):
-            assert not dense.in_collision(a + s * (b - a))
+    assert not DenseChecker(world).path_collides(result.path, 2e-3)
     again = plan(checker, start, goal, options)
     assert np.array_equal(again.path, result.path)          # same seed, same path
+
+
+def test_planning_out_of_the_cage_begins_along_the_escape(caged):
+    world, checker, inside = caged
+    outside = world.configurations["start"]
+    result = plan(checker, inside, outside, PlannerOptions(time_limit=20.0, seed=3,
+                                                           escape_after=0))
+    assert result.stats["escapes_used"] >= 1
+    assert np.array_equal(result.path[0], inside) and np.array_equal(result.path[-1], outside)
+    assert not DenseChecker(world).path_collides(result.path, 2e-3)
 
 
 def test_without_escape_the_planner_reports_none(caged):
