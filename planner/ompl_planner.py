@@ -155,7 +155,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     setup.queries += 1
 
     goals = np.atleast_2d(goals)
-    pdef = _problem(si, spec, [start], goals)
+    first_solution = spec.optimizing and options.stop_on_first_solution
+    pdef = _problem(si, spec, [start], goals, first_solution)
     planner.setProblemDefinition(pdef)
     planner.setup()
 
@@ -181,7 +182,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
         # extra starts and goals, the goals' first (RRT-Connect adds a further goal state
         # only once its goal tree has grown, which a confined goal's tree hardly does)
         pdef = _problem(si, spec, [start, *(e[-1] for e in escapes[0])],
-                        [*(e[-1] for e in escapes[1]), *goals])
+                        [*(e[-1] for e in escapes[1]), *goals], first_solution)
         if spec.multi_query:
             planner.clearQuery()        # the roadmap stays
         else:
@@ -241,8 +242,13 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
                       simplify_time=simplify_time, stats=stats)
 
 
-def _problem(si: ob.SpaceInformation, spec, starts, goals) -> ob.ProblemDefinition:
-    """A query from the start states (the first is the request's) to any of the goals."""
+def _problem(si: ob.SpaceInformation, spec, starts, goals,
+             first_solution: bool = False) -> ob.ProblemDefinition:
+    """A query from the start states (the first is the request's) to any of the goals; an
+    optimizing planner's objective is met by any path when `first_solution` (OMPL's way
+    to stop RRT*, PRM* and the like at their first solution: they report solutions to the
+    problem only when solve returns, so the exact-solution condition alone waits for the
+    time limit)."""
     pdef = ob.ProblemDefinition(si)
     for q in starts:
         pdef.addStartState(_state(si, q))
@@ -254,7 +260,10 @@ def _problem(si: ob.SpaceInformation, spec, starts, goals) -> ob.ProblemDefiniti
             goal_set.addState(_state(si, g))
         pdef.setGoal(goal_set)
     if spec.optimizing:
-        pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+        objective = ob.PathLengthOptimizationObjective(si)
+        if first_solution:
+            objective.setCostThreshold(ob.Cost(math.inf))
+        pdef.setOptimizationObjective(objective)
     return pdef
 
 

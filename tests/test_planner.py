@@ -4,6 +4,7 @@ import pytest
 from zenplan.collision import CollisionChecker
 from zenplan.errors import InvalidRequest, PlanningTimedOut
 from zenplan.planner import PLANNER_TYPES, PlannerOptions, plan
+from zenplan.planner.registry import PLANNERS
 from zenplan.worlds import load_world
 
 from dense_check import DenseChecker
@@ -65,6 +66,19 @@ def test_every_planner_solves_the_wall_world(world, planner_type):
     # a budget a busy 2-core machine meets too (every planner needs well under 0.5 s alone)
     options = PlannerOptions(type=planner_type, time_limit=2.0, seed=2, stop_on_first_solution=True)
     result = plan(checker, world.configurations["start"], world.configurations["goal"], options)
+    assert not DenseChecker(world).path_collides(result.path, DENSE_STEP)
+
+
+@pytest.mark.parametrize("planner_type", [p for p in PLANNER_TYPES
+                                         if p in PLANNERS and PLANNERS[p].optimizing])
+def test_optimizing_planners_stop_at_their_first_solution_when_asked(world, planner_type):
+    # without a met objective RRT*, PRM* and the like report their solution only when solve
+    # returns: they would use the whole 30 s
+    checker = CollisionChecker(world)
+    options = PlannerOptions(type=planner_type, time_limit=30.0, seed=2,
+                             stop_on_first_solution=True, fresh_roadmap=True)
+    result = plan(checker, world.configurations["start"], world.configurations["goal"], options)
+    assert result.planning_time < 10.0
     assert not DenseChecker(world).path_collides(result.path, DENSE_STEP)
 
 
