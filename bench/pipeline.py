@@ -108,8 +108,8 @@ def layer_table(results: dict[str, list[dict]]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def add_problem_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options choosing the problems (built-in worlds, MBM families, MoveIt folders)."""
     parser.add_argument("--runs", type=int, default=5, help="seeds per built-in world")
     parser.add_argument("--worlds", default="planar2r_wall,arm7_table",
                         help="built-in worlds (comma-separated; empty for none)")
@@ -121,9 +121,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--srdf", type=Path, help="robot SRDF of the --folder problems")
     parser.add_argument("--robot", default="robot", help="name for the --folder robot")
     parser.add_argument("--limit", type=int, help="the first N problems of each folder")
-    parser.add_argument("--json", type=Path, help="also write every response's status and "
-                        "timings here (JSONL)")
-    args = parser.parse_args(argv)
+
+
+def chosen_problems(args: argparse.Namespace, parser: argparse.ArgumentParser
+                    ) -> list[tuple[str, dict]]:
+    """(family, request) of the problems `add_problem_arguments`' options chose, in order."""
     problems = builtin_problems([w for w in args.worlds.split(",") if w], args.runs)
     if args.mbm is not None:
         panda = args.mbm / "panda"
@@ -134,6 +136,16 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--folder needs --urdf")
     for folder in args.folder:
         problems += folder_problems(folder, args.urdf, args.srdf, args.limit, args.robot)
+    return problems
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_problem_arguments(parser)
+    parser.add_argument("--json", type=Path, help="also write every response's status and "
+                        "timings here (JSONL)")
+    args = parser.parse_args(argv)
+    problems = chosen_problems(args, parser)
     results = measure(problems)
     print(table(results))
     print()

@@ -39,7 +39,7 @@ from zenplan.collision import pieces as pieces_module
 from zenplan.collision.pieces import PieceSet, certify_pair, certify_world_pieces, pair_table, shape_pieces
 from zenplan.collision.shapes import fcl_geometry, grown, inflatable, mesh_hull, world_plane
 from zenplan.collision.spheres import link_spheres
-from zenplan.worlds.model import PRIMITIVE_KINDS, Placed, Shape, World
+from zenplan.worlds.model import PRIMITIVE_KINDS, Placed, Shape, World, joint_axes
 
 log = logging.getLogger("zenplan.collision")
 compiling.listen()
@@ -1120,14 +1120,7 @@ def _new_robot_spheres(model: pin.Model, bodies: list[_Body], lower: np.ndarray,
     parent = np.array([0] + [model.parents[j] for j in range(1, J)], dtype=np.int64)
     placement = np.stack([np.eye(4)[:3]] + [model.jointPlacements[j].homogeneous[:3]
                                             for j in range(1, J)])
-    axis = np.zeros((J, 3))
-    prismatic = np.zeros(J, dtype=np.bool_)
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    for j in range(1, J):
-        S = np.asarray(data.joints[j].S).ravel()
-        prismatic[j] = np.linalg.norm(S[:3]) > 0.5
-        axis[j] = S[:3] if prismatic[j] else S[3:]
+    axis, prismatic = joint_axes(model)
     chain = (parent, placement, axis, prismatic)
 
     s_joint, s_local, s_radius, s_group = [], [], [], []

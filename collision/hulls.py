@@ -73,7 +73,7 @@ def reach(shape: Shape) -> float:
     return float(np.hypot(shape.radius, shape.length / 2))      # cylinder, cone
 
 
-def _bounding_sphere(shape: Shape, pose: np.ndarray) -> np.ndarray:
+def bounding_sphere(shape: Shape, pose: np.ndarray) -> np.ndarray:
     """(centre, radius) of a sphere around a shape placed at pose (infinite for halfspaces
     and planes)."""
     t = pose[:3, 3]
@@ -108,7 +108,7 @@ class Hulls:
         spheres = []
         for k, o in enumerate(obstacles):
             shape = grown(o.shape, padding)
-            spheres.append(_bounding_sphere(shape, o.pose))
+            spheres.append(bounding_sphere(shape, o.pose))
             if shape.kind in ("halfspace", "plane"):
                 self._flat[k] = (*world_plane(shape, o.pose), shape.kind == "plane")
             self._obstacles.append((_coal_geometry(shape),

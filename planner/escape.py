@@ -29,6 +29,9 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from zenplan.collision.hulls import bounding_sphere
+from zenplan.worlds.model import joint_axes
+
 STEP = 0.01            # m of tip travel per step
 DISTANCE = 0.3         # m, the longest escape tried in one direction
 CLEARANCE = 0.05       # m, the tip's clearance bound at which it is out
@@ -56,9 +59,9 @@ def escape_path(checker, q: np.ndarray, deadline: float = math.inf) -> np.ndarra
     pin.forwardKinematics(model, data, q)
     pin.updateFramePlacements(model, data)
     tip_pose = data.oMi[tip_joint].copy()
-    axis = tip_pose.rotation @ _joint_axis(model.joints[tip_joint])
+    axis = tip_pose.rotation @ joint_axes(model)[0][tip_joint]
     # the side of the joint the tip's geometry lies on: the tool points that way
-    centres = [data.oMf[checker.bodies[b].frame].act(g.pose[:3, :3] @ _centre(g.shape) + g.pose[:3, 3])
+    centres = [bounding_sphere(g.shape, data.oMf[checker.bodies[b].frame].homogeneous @ g.pose)[:3]
                for b in tips for g in checker.bodies[b].geometries]
     ahead = float(np.mean([(c - tip_pose.translation) @ axis for c in centres]))
     back = -axis if ahead >= 0.0 else axis
@@ -112,10 +115,10 @@ def _solve_step(model, data, joint: int, target: pin.SE3, q: np.ndarray, lower, 
     """q moved so that `joint`'s frame is at `target` (within LINE_TOLERANCE), or None."""
     q = q.copy()
     for _ in range(NEWTON_ITERATIONS):
-        error = _pose_error(model, data, joint, target, q)
+        pin.computeJointJacobians(model, data, q)       # forward kinematics on the way
+        error = _pose_error(data, joint, target)
         if np.abs(error).max() <= CONVERGED:
-            break
-        pin.computeJointJacobians(model, data, q)
+            return q
         jacobian = pin.getJointJacobian(model, data, joint, pin.LOCAL_WORLD_ALIGNED)
         margin = np.minimum(q - lower, upper - q)
         weight = np.clip(margin / LIMIT_ZONE, 1e-3, 1.0) ** 2
@@ -123,31 +126,14 @@ def _solve_step(model, data, joint: int, target: pin.SE3, q: np.ndarray, lower, 
         step = weighted.T @ np.linalg.solve(weighted @ jacobian.T
                                             + DAMPING ** 2 * np.eye(6), error)
         q = np.clip(q + step, lower, upper)
-    error = _pose_error(model, data, joint, target, q)
-    return q if np.abs(error).max() <= LINE_TOLERANCE else None
-
-
-def _pose_error(model, data, joint: int, target: pin.SE3, q: np.ndarray) -> np.ndarray:
-    """(6,) m, rad: `target` less the pose of `joint`'s frame at q, in world axes (the
-    LOCAL_WORLD_ALIGNED Jacobian's): position difference, then log3 of the rotation."""
     pin.forwardKinematics(model, data, q)
+    return q if np.abs(_pose_error(data, joint, target)).max() <= LINE_TOLERANCE else None
+
+
+def _pose_error(data, joint: int, target: pin.SE3) -> np.ndarray:
+    """(6,) m, rad: `target` less the pose of `joint`'s frame (data.oMi, as last computed),
+    in world axes (the LOCAL_WORLD_ALIGNED Jacobian's): position difference, then log3 of
+    the rotation."""
     here = data.oMi[joint]
     return np.concatenate([target.translation - here.translation,
                            pin.log3(target.rotation @ here.rotation.T)])
-
-
-def _joint_axis(joint) -> np.ndarray:
-    """The axis of a revolute or prismatic pinocchio joint, in its own frame."""
-    name = joint.shortname()
-    for letter, axis in (("X", (1.0, 0.0, 0.0)), ("Y", (0.0, 1.0, 0.0)), ("Z", (0.0, 0.0, 1.0))):
-        if name.endswith(letter):          # RX, RY, RZ, PX, ...; not ...Unaligned
-            return np.array(axis)
-    return np.asarray(joint.extract().axis, dtype=float)
-
-
-def _centre(shape) -> np.ndarray:
-    """The centre of a shape's bounding box in its own frame (primitives: the origin)."""
-    if shape.kind == "mesh":
-        vertices = np.asarray(shape.vertices, dtype=float)
-        return 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
-    return np.zeros(3)

@@ -57,7 +57,7 @@ class _EdgeValidator(ob.MotionValidator):
             return False
         self.edges += 1
         if self.stop_at is not None and self.edges >= self.stop_at[0]:
-            edge_budget, pdef, condition = self.stop_at
+            _, pdef, condition = self.stop_at
             if not pdef.hasExactSolution():
                 condition.terminate()
                 self.stop_at = None

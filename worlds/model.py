@@ -128,3 +128,19 @@ class World:
     attachments: tuple[Attachment, ...] = ()
     padding: float = 0.0
     source: str = ""
+
+
+def joint_axes(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
+    """(axis (J, 3), prismatic (J,) bool) of each joint of a model with one-dof joints, in
+    the joint's own frame (row 0, the universe: zeros), from its motion subspace S: the
+    linear part for a prismatic joint, the angular part for a revolute one."""
+    J = model.njoints
+    axis = np.zeros((J, 3))
+    prismatic = np.zeros(J, dtype=np.bool_)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    for j in range(1, J):
+        S = np.asarray(data.joints[j].S).ravel()
+        prismatic[j] = np.linalg.norm(S[:3]) > 0.5
+        axis[j] = S[:3] if prismatic[j] else S[3:]
+    return axis, prismatic
