@@ -21,8 +21,9 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from time import perf_counter
 
 import fcl
@@ -50,6 +51,8 @@ GROUP_SIZE = 6
 SPHERE_MIN_STEP = 0.005
 # early rejection tries the exact check at no more than this many piece centres
 EARLY_CENTRES = 3
+# ... testing their separating planes this many states at a time
+SEPARATION_CHUNK = 8
 # the exact layer gives up certifying (and reports a collision) below this step (rad)
 EXACT_MIN_STEP = 1e-4
 # pair clearance tables (fast.pair_table): the largest loss of their bound within a cell (m),
@@ -67,6 +70,10 @@ TABLE_WEAK = 0.25
 PIECE_TABLE_NODES = 40_000
 TABLE_CACHE_SIZE = 64     # tables kept for reuse by later checkers (up to ~1 MB each)
 SPHERE_CACHE_SIZE = 256   # link sphere models kept for reuse by later checkers
+
+
+class _BudgetSpent(Exception):
+    """A check_edge's exact_budget ran out (it answers False)."""
 
 
 @dataclass(frozen=True)
@@ -138,6 +145,10 @@ class CollisionChecker:
         self.rigid = rigid
         # entries into each layer and their seconds (planner_stats.collision_layers)
         self.layer_stats = LayerStats()
+        # exact-layer queries the running check_edge may still make (see check_edge), and
+        # the edges refused because their budget ran out
+        self._exact_left = math.inf
+        self.over_budget = 0
         self._build_exact()
         self._build_spheres(tables=warm)
         if warm:
@@ -313,6 +324,8 @@ class CollisionChecker:
             for b in range(len(self.bodies)) if bodies is None else bodies:
                 for k in self._body_objects[b]:
                     if hulls.world_collides(k):
+                        if exact is None:
+                            self._spend_exact()
                         asked = perf_counter()
                         self._place(q, [b])
                         hit = self._world_collides(b, k)
@@ -325,6 +338,8 @@ class CollisionChecker:
                 for a in self._body_objects[i]:
                     for b in self._body_objects[j]:
                         if hulls.pair_collides(a, b):
+                            if exact is None:
+                                self._spend_exact()
                             asked = perf_counter()
                             self._place(q, [i, j])
                             hit = fcl.collide(self._objects[a], self._objects[b], request,
@@ -367,6 +382,8 @@ class CollisionChecker:
         """Distances at q from the given bodies to the world, {body: distance (padding
         subtracted)}, and between the given checked pairs, {pair index: distance}: exact
         FCL distances, or the stand-ins' lower bounds."""
+        if exact:
+            self._spend_exact()
         self._place(q, self._involved(bodies, pairs), exact=exact)
         hulls = self._hulls
         world = {}
@@ -659,17 +676,50 @@ class CollisionChecker:
         n = len(self.bodies)
         return np.flatnonzero(flags[:n]), np.flatnonzero(flags[n:])
 
-    def check_edge(self, qa: np.ndarray, qb: np.ndarray) -> bool:
+    def check_edge(self, qa: np.ndarray, qb: np.ndarray, exact_budget: int | None = None
+                   ) -> bool:
         """True if the straight joint-space motion qa -> qb is free along its whole length
-        (and both ends are within limits)."""
+        (and both ends are within limits).
+
+        exact_budget: at most this many exact-layer queries (an FCL collision test or a
+        set of exact distances at one state); an edge that would need more is answered
+        False without a proof either way (counted in `over_budget`). For callers to whom
+        a refusal costs only optimality, as a path simplifier's shortcuts: on fine meshes
+        an edge grazing a link certifies in steps of tenths of a millimetre at about a
+        millisecond of FCL each."""
+        self._exact_left = math.inf if exact_budget is None else exact_budget
+        try:
+            return self._check_edge(qa, qb)
+        except _BudgetSpent:
+            self.over_budget += 1
+            return False
+        finally:
+            self._exact_left = math.inf
+
+    def _spend_exact(self) -> None:
+        """One exact-layer query of the running check_edge's budget (_BudgetSpent past it)."""
+        self._exact_left -= 1
+        if self._exact_left < 0:
+            raise _BudgetSpent
+
+    def _check_edge(self, qa: np.ndarray, qb: np.ndarray) -> bool:
         # writable float64 copies: other array types (e.g. read-only named configurations)
         # would make numba compile another specialization of the kernel
         qa, qb = np.array(qa, dtype=float), np.array(qb, dtype=float)
+        # a long edge's probe states left uncertain get their exact checks before the scan:
+        # qb's alone (an edge usually collides at its new end), or, under an exact budget (a
+        # caller expecting refusals, as shortcuts), up to EARLY_CENTRES of them, qb first
         count = self._sphere_pass(qa, qb, True)
-        end_checked = count == -4       # qb uncertain: its exact check before the scan
-        if end_checked:
-            if self._any_collides(qb[None, :], self._piece_flags[:1].copy(), 1):
-                return False
+        end_checked = False
+        if count <= fast.UNCERTAIN_PROBES:
+            m = fast.UNCERTAIN_PROBES - count
+            end_checked = self._pieces[0, 0] == 1.0
+            if self._exact_left == math.inf:
+                m = int(end_checked)
+            if m:
+                states = qa + self._pieces[:m, :1] * (qb - qa)
+                if self._any_collides(states, self._piece_flags[:m].copy(), EARLY_CENTRES):
+                    return False
             count = self._sphere_pass(qa, qb, False)
         if count <= 0:      # free, or an end outside the limits, or a certain collision
             return count == 0
@@ -694,17 +744,20 @@ class CollisionChecker:
     def _any_collides(self, states: np.ndarray, flags: np.ndarray, tries: int) -> bool:
         """True if the exact check finds one of the states (with their sphere-layer flags)
         in collision, asked of at most `tries` of them, in order, skipping those a
-        separating plane shows apart."""
-        started = perf_counter()
-        separated = fast.separated(states, flags, *self._args)
-        self.layer_stats.add("planes", started)
-        for q, f, apart in zip(states, flags, separated):
-            if tries == 0:
-                break
-            if not apart:
-                tries -= 1
-                if self._exact_collides(q, *self._split(f)):
-                    return True
+        separating plane shows apart (tested a few states at a time: the tries usually end
+        within the first)."""
+        for first in range(0, len(states), SEPARATION_CHUNK):
+            chunk = slice(first, first + SEPARATION_CHUNK)
+            started = perf_counter()
+            separated = fast.separated(states[chunk], flags[chunk], *self._args)
+            self.layer_stats.add("planes", started)
+            for q, f, apart in zip(states[chunk], flags[chunk], separated):
+                if tries == 0:
+                    return False
+                if not apart:
+                    tries -= 1
+                    if self._exact_collides(q, *self._split(f)):
+                        return True
         return False
 
     def _sphere_pass(self, qa: np.ndarray, qb: np.ndarray, probe: bool) -> int:
@@ -1267,6 +1320,7 @@ def _sphere_groups(centers: np.ndarray, size: int) -> list[np.ndarray]:
     return groups
 
 
+@lru_cache(maxsize=1024)
 def _bisection_order(n: int) -> np.ndarray:
     """Indices 0..n-1: the last first, then midpoints of ever finer halves, the first last."""
     if n <= 2:
@@ -1284,7 +1338,9 @@ def _bisection_order(n: int) -> np.ndarray:
                 order.append(mid)
             nxt += [(lo, mid), (mid, hi)]
         intervals = nxt
-    return np.array(order + [0])
+    out = np.array(order + [0])
+    out.setflags(write=False)       # shared by every caller (cached)
+    return out
 
 
 def _carries(parent: np.ndarray, j: int, k: int) -> bool:

@@ -83,6 +83,8 @@ INT_FIELDS = (("parent", 1), ("prismatic", 1), ("l_joint", 1), ("l_gfirst", 1), 
 _STATES, _PIECES = np.int64(0), np.int64(1)
 # edges cut into at least this many pieces are probed for a certain collision first
 PROBE_PIECES = 8
+# edge_check's answer when probes leave states uncertain: this minus their number
+UNCERTAIN_PROBES = -10
 
 
 def pack(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -659,10 +661,11 @@ def edge_check(qa, qb, lower, upper, resolution, probe, sweep, floats, ints, out
     Writes the pieces it cannot clear to out (rows s, w) with their failure flags
     and returns how many (0: the edge is free); -1 when an end is outside the limits,
     -2 when out has fewer than n + 1 rows and -3 at a certain collision (`_witness`, at a
-    few probe states first when `probe`, then at the pieces in order). -4 when a probe
-    leaves the end state qb uncertain, its flags in out_flags[0], before the scan: an edge
-    usually collides at its new end, and one exact check there (then a call without probes)
-    is cheaper than the scan.
+    few probe states first when `probe`, then at the pieces in order).
+    UNCERTAIN_PROBES - m when m probes leave their states uncertain, before the scan: their
+    rows (s, 0) in out[:m], qb's first, and flags in out_flags[:m]. A colliding edge
+    usually collides at its new end or at a probe, and exact checks there (then a call
+    without probes) are cheaper than the scan of a long edge.
     """
     max_dq = 0.0
     for k in range(qa.shape[0]):
@@ -684,11 +687,16 @@ def edge_check(qa, qb, lower, upper, resolution, probe, sweep, floats, ints, out
                                        np.bool_(True))
         if count < 0:
             return -3
-        for i in range(count):
-            if left[i, 0] == 1.0:
-                for k in range(out_flags.shape[1]):
-                    out_flags[0, k] = left_flags[i, k]
-                return -4
+        if count > 0:
+            m = 0
+            for first in (True, False):            # qb's row first
+                for i in range(count):
+                    if (left[i, 0] == 1.0) == first:
+                        out[m, 0], out[m, 1] = left[i, 0], 0.0
+                        for k in range(out_flags.shape[1]):
+                            out_flags[m, k] = left_flags[i, k]
+                        m += 1
+            return UNCERTAIN_PROBES - m
     stack_s, stack_w = np.empty(n + 1), np.empty(n + 1)
     for i in range(n + 1):
         stack_s[n - i] = i / n

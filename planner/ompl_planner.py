@@ -21,11 +21,20 @@ from zenplan.planner.result import PlanResult
 
 ou.setLogLevel(ou.LOG_NONE)
 
+# exact-layer queries a shortcut's certification may make (CollisionChecker.check_edge's
+# exact_budget); one needing more is refused and the path keeps its certified edges. On the
+# UR5 with its fine-meshed hand 1-9% of the shortcuts asked need more, a shortcut grazing
+# the forearm up to 340 queries at about 1 ms each (half and more of the simplifier's time);
+# on the Panda's MotionBenchMaker families none needs more than 13
+SHORTCUT_EXACT_BUDGET = 8
+
 
 class _EdgeValidator(ob.MotionValidator):
     """One Python call per edge: the checker validates the whole motion. Past `deadline`
     (time.perf_counter() s; set while simplifying) every motion is refused unchecked: a
-    simplifier then keeps the path's own edges, which are certified already. Every answer
+    simplifier then keeps the path's own edges, which are certified already; with
+    `exact_budget` (set while simplifying) a motion whose certification needs more
+    exact-layer queries is refused too, for the same reason. Every answer
     is remembered by the edge's end states' bytes, either order (a straight motion is the
     same set of states both ways): the edges certified free (`certified`), so that the
     path's re-validation does not certify them again, and the refused ones (`refused`).
@@ -40,6 +49,7 @@ class _EdgeValidator(ob.MotionValidator):
         self._dof = dof
         self.edges = 0
         self.deadline = math.inf
+        self.exact_budget: int | None = None
         # (edges, problem, termination condition): the condition is ended once this many
         # edges are checked without an exact solution (the escape budget, see _solve)
         self.stop_at: tuple | None = None
@@ -61,7 +71,7 @@ class _EdgeValidator(ob.MotionValidator):
             if not pdef.hasExactSolution():
                 condition.terminate()
                 self.stop_at = None
-        if not self._checker.check_edge(qa, qb):
+        if not self._checker.check_edge(qa, qb, self.exact_budget):
             self.refused.add(key)
             return False
         self.certified.add(key)
@@ -203,7 +213,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     if escape_stats:
         escape_stats["escapes_used"] = used
     t1 = time.perf_counter()
-    passes = 0
+    passes, simplify_stats = 0, {}
     if options.simplify:
         # deterministic passes: drop vertices, rope shortcuts, drop again; about as short as
         # simplifyMax on MotionBenchMaker at a fifth of its edge checks. They keep to
@@ -213,6 +223,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
         # edge check of the limit
         simplifier = og.PathSimplifier(si)
         validator.deadline = t0 + time_limit
+        validator.exact_budget = SHORTCUT_EXACT_BUDGET
+        over_budget = checker.over_budget
         try:
             for simplify_pass in (simplifier.reduceVertices, simplifier.ropeShortcutPath,
                                   simplifier.reduceVertices):
@@ -221,7 +233,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
                 simplify_pass(path)
                 passes += 1
         finally:
-            validator.deadline = math.inf
+            validator.deadline, validator.exact_budget = math.inf, None
+        simplify_stats["shortcuts_over_budget"] = checker.over_budget - over_budget
     simplify_time = time.perf_counter() - t1
     waypoints = np.array([_to_array(path.getState(i), dof) for i in range(path.getStateCount())])
     end = goals[np.argmin(np.abs(goals - waypoints[-1]).max(axis=1))]
@@ -234,7 +247,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
         raise PlanningFailed("the planner's path failed re-validation")
     stats = {"states_checked": setup.states_checked[0] - states_before,
              "edges_checked": validator.edges - edges_before, "waypoints": len(waypoints),
-             "simplify_passes": passes, **escape_stats}
+             "simplify_passes": passes, **simplify_stats, **escape_stats}
     if spec.multi_query:
         stats.update(roadmap_milestones=planner.milestoneCount(), roadmap_edges=planner.edgeCount(),
                      roadmap_reused=reused, roadmap_queries=setup.queries)

@@ -207,3 +207,25 @@ def test_world_certification_by_separating_planes_holds_densely(panda):
                 assert not any(fcl.collide(obj, obstacle, request, fcl.CollisionResult())
                                for obj in objects for obstacle in padded), (b, s, reached)
     assert whole > 100
+
+
+def test_an_exact_budget_refuses_only_what_it_cannot_afford(panda):
+    """check_edge with exact_budget never accepts an edge the unbudgeted check refuses; a
+    budget of 0 refuses free edges that need the exact layer (counted in over_budget), and
+    an ample budget answers as the unbudgeted check does."""
+    world, checker = panda
+    rng = np.random.default_rng(3)
+    lo, hi = world.robot.lower, world.robot.upper
+    refused_free, before = 0, checker.over_budget
+    for _ in range(2000):
+        qa = rng.uniform(lo, hi)
+        qb = np.clip(qa + rng.normal(scale=0.3, size=qa.shape), lo, hi)
+        if not (checker.is_valid(qa) and checker.is_valid(qb)):
+            continue
+        free = checker.check_edge(qa, qb)
+        assert checker.check_edge(qa, qb, exact_budget=10**6) == free
+        afforded = checker.check_edge(qa, qb, exact_budget=0)
+        assert free or not afforded
+        refused_free += free and not afforded
+    assert refused_free >= 1
+    assert checker.over_budget - before >= refused_free

@@ -199,6 +199,9 @@ def response_schema() -> dict:
             "planning_time_s": _NUMBER, "simplify_time_s": _NUMBER,
             "states_checked": {"type": "integer"}, "edges_checked": {"type": "integer"},
             "waypoints": {"type": "integer"}, "simplify_passes": {"type": "integer"},
+            "shortcuts_over_budget": {"type": "integer", "minimum": 0, "description":
+                                      "shortcuts refused uncertified: their certification "
+                                      "needed more exact-layer queries than allowed"},
             "collision_layers": _object(
                 {layer: _object({"calls": {"type": "integer", "minimum": 0},
                                  "time_s": {"type": "number", "minimum": 0}},
