@@ -27,6 +27,15 @@ ou.setLogLevel(ou.LOG_NONE)
 # the forearm up to 340 queries at about 1 ms each (half and more of the simplifier's time);
 # on the Panda's MotionBenchMaker families none needs more than 13
 SHORTCUT_EXACT_BUDGET = 8
+# rad (joint-space distance): the rope shortcut pass tries shortcuts from states this far
+# apart along the path (OMPL's ropeShortcutPath delta, default 1.0). Against 1.0, in
+# interleaved runs: plan p50 on the Panda's bookshelf 16 -> 12 ms, box 23 -> 14, table_pick
+# 5.1 -> 4.0, the UR5's box 367 -> 228, cage 577 -> 480, the Kinova's cage 79 -> 59, with
+# trajectories as short or shorter (median duration: the Panda's box 2.2 -> 2.4 s, its mean
+# 2.4 both ways; the UR5's box 4.2 -> 3.6 s: fewer waypoints, fewer stops). Only the path's
+# vertices (no subdivision) or 3.0 is cheaper still but leaves the Panda's box motions
+# 2.7 s long
+ROPE_DELTA = 2.0
 
 
 class _EdgeValidator(ob.MotionValidator):
@@ -215,18 +224,19 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     t1 = time.perf_counter()
     passes, simplify_stats = 0, {}
     if options.simplify:
-        # deterministic passes: drop vertices, rope shortcuts, drop again; about as short as
-        # simplifyMax on MotionBenchMaker at a fifth of its edge checks. They keep to
-        # planner.time_limit (from the solve's start): a pass starts only while it is not
-        # spent, and past it the validator refuses every shortcut (one pass took 25 s on a
-        # fine-meshed UR5 after a 0.8 s solve), so the plan stage ends within about one
-        # edge check of the limit
+        # deterministic passes: drop vertices, rope shortcuts (ROPE_DELTA), drop again (at
+        # delta 1.0 about as short as simplifyMax on MotionBenchMaker at a fifth of its edge
+        # checks). They keep to planner.time_limit (from the solve's start): a pass starts
+        # only while it is not spent, and past it the validator refuses every shortcut (one
+        # pass took 25 s on a fine-meshed UR5 after a 0.8 s solve), so the plan stage ends
+        # within about one edge check of the limit
         simplifier = og.PathSimplifier(si)
         validator.deadline = t0 + time_limit
         validator.exact_budget = SHORTCUT_EXACT_BUDGET
         over_budget = checker.over_budget
         try:
-            for simplify_pass in (simplifier.reduceVertices, simplifier.ropeShortcutPath,
+            for simplify_pass in (simplifier.reduceVertices,
+                                  lambda p: simplifier.ropeShortcutPath(p, ROPE_DELTA),
                                   simplifier.reduceVertices):
                 if time.perf_counter() - t0 >= time_limit:
                     break
