@@ -13,6 +13,7 @@ motion is TorqueInfeasible.
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -127,7 +128,8 @@ def slowed_down(traj: Trajectory, k: float, dt: float | None = None) -> Trajecto
 def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction | None = None,
            path=None, velocity_limit=None, acceleration_limit=None, dt: float | None = None,
            max_slowdown: float = 10.0, check_dt: float = CHECK_DT,
-           joint_names: tuple[str, ...] | None = None) -> Retimed:
+           joint_names: tuple[str, ...] | None = None,
+           on_candidate: Callable[[Trajectory], None] | None = None) -> Retimed:
     """A torque-feasible timing of a trajectory, or of a path, for `model`.
 
     path_or_traj: a Trajectory, or (N, dof) rad waypoints of a piecewise-linear path.
@@ -137,7 +139,10 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
     velocity_limit, acceleration_limit: (dof,) rad/s, rad/s^2 for TOPP-RA (the limits the
     time law applied); dt: s, sampling step of a new trajectory (default the input's, or
     0.01 s for a path); max_slowdown: largest k tried; check_dt: s, torque check grid;
-    joint_names: (dof,) names for the messages (indices when None).
+    joint_names: (dof,) names for the messages (indices when None); on_candidate: called
+    with TOPP-RA's torque-limited trajectory before its check on the check grid, which it
+    nearly always passes (it is then returned as it is): lets a caller begin work on it
+    meanwhile (the pipeline's tracking simulation).
 
     A trajectory with a law is checked at its law resampled every check_dt s (1 kHz), one
     without at its samples. A feasible input comes back UNCHANGED. Otherwise TOPP-RA with the
@@ -203,7 +208,7 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
         vlim = positive_vector("velocity_limit", velocity_limit, dof)
         alim = positive_vector("acceleration_limit", acceleration_limit, dof)
         result, failure = _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check,
-                                  name)
+                                  name, on_candidate)
         if result is not None and result[1].torque_ok:
             return done(result[0], RetimeMethod.TOPPRA, 1.0, result[1], None)
         if result is not None:      # feasible at its grid points, slightly over between them
@@ -252,9 +257,10 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
                            f"limits on the check grid (TOPP-RA: {failure})", field="torque")
 
 
-def _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check, name):
+def _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check, name, on_candidate):
     """((trajectory, report on the check grid), why it does not fit or None) from TOPP-RA
-    with torques, or (None, why it failed)."""
+    with torques, or (None, why it failed); on_candidate (or None) gets the trajectory
+    before its check."""
     bound = np.where(np.isfinite(lim), lim, _INF_EFFORT) - viscous * vlim
     if not (bound > 0.0).all():
         j = int(np.flatnonzero(~(bound > 0.0))[0])
@@ -266,6 +272,8 @@ def _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check, name):
         traj = toppra_trajectory(path, vlim, alim, dt, torque=limit)
     except TimingFailed as e:
         return None, e.message
+    if on_candidate is not None:
+        on_candidate(traj)
     report = check(traj)
     if not report.torque_ok:
         t, j = report.first_violation

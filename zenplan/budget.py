@@ -45,6 +45,15 @@ def check_request(request) -> None:
     check_duration(request, 0.0 if duration is None else duration, "timing.duration")
 
 
+def within_caps(request, duration: float) -> bool:
+    """True when a trajectory of `duration` s breaks none of check_duration's caps."""
+    try:
+        check_duration(request, duration, "")
+    except InvalidRequest:
+        return False
+    return True
+
+
 def check_duration(request, duration: float, field: str) -> None:
     """InvalidRequest when a trajectory of `duration` s breaks a cap. It names the knob of
     the cap (timing.dt, verify.rate, tracking.dt or tracking.settle_time) when the cap would

@@ -77,8 +77,9 @@ def run(payload: bytes | str | dict | Request, *,
     on_work: called with the s the rest of the request may take from now and the stage it is
     for, so that a server can extend its deadline: after loading, ("plan") planning
     (`budget.planning_seconds` of the time limit, which a MoveIt request may set) plus a
-    margin; once the trajectory is final (after the dynamics stage), ("trajectory") the work
-    of verifying and tracking it (`budget.work_seconds`)."""
+    margin; once a trajectory is known, after the time law and again after the dynamics
+    stage (a retimed trajectory runs longer), ("trajectory") the work of checking its
+    torques, verifying and tracking it (`budget.work_seconds`)."""
     timings: dict[str, float] = {}
     t_total = time.perf_counter()
     response = Response(status=Status.INTERNAL_ERROR, timings_ms=timings, stage="load")
@@ -158,23 +159,38 @@ def _run_stages(request: Request, response: Response, timings: dict, on_work) ->
         budget.check_duration(request, traj.duration, "timing.dt")
     response.limits = _limits(robot, request.timing)
 
-    with _timed(timings, "dynamics", response):
-        robot, friction = _dynamics_model(robot, request)
-        traj, report = _torque_check(robot, traj, request, result.path, friction, response)
-        budget.check_duration(request, traj.duration, "dynamics.max_slowdown")
-    if on_work is not None:
-        on_work(budget.work_seconds(traj.duration, request.timing.dt, request.verify.rate,
-                                    request.tracking.dt, request.tracking.settle_time)
-                + budget.DEADLINE_MARGIN, "trajectory")
+    def report_work(traj) -> None:
+        if on_work is not None:
+            on_work(budget.work_seconds(traj.duration, request.timing.dt, request.verify.rate,
+                                        request.tracking.dt, request.tracking.settle_time)
+                    + budget.DEADLINE_MARGIN, "trajectory")
+
+    report_work(traj)
 
     # verification and the tracking simulation both take the final trajectory and nothing
-    # from each other: tracking runs on its own thread meanwhile (its kernel releases the GIL)
-    tracking_run = _TrackingRun(robot, traj, request.tracking, friction)
+    # from each other: tracking runs on its own thread meanwhile (its kernel releases the
+    # GIL), begun already in the dynamics stage on a trajectory that is final unless its
+    # torque check on the verification grid fails (see _torque_check)
+    tracking_run = None
     try:
+        with _timed(timings, "dynamics", response):
+            robot, friction = _dynamics_model(robot, request)
+            tracking_run = _TrackingRun(robot, request.tracking, friction)
+
+            def likely_final(candidate):
+                if budget.within_caps(request, candidate.duration):
+                    tracking_run.start(candidate)
+
+            traj, report = _torque_check(robot, traj, request, result.path, friction, response,
+                                         likely_final)
+            budget.check_duration(request, traj.duration, "dynamics.max_slowdown")
+        report_work(traj)
+        tracking_run.start(traj)      # kept when it began on this very trajectory
         _verify_and_track(request, response, timings, robot, checker, result, friction,
                           traj, report, tracking_run)
     finally:
-        tracking_run.join()      # also on a failed verification: no simulation outlives its request
+        if tracking_run is not None:   # also on a failure: no simulation outlives its request
+            tracking_run.join()
 
 
 def _verify_and_track(request, response, timings, robot, checker, result, friction, traj,
@@ -188,8 +204,7 @@ def _verify_and_track(request, response, timings, robot, checker, result, fricti
             traj = _time_law(result.path, robot, fallback)
             response.limits = _limits(robot, fallback)
             traj, report = _torque_check(robot, traj, request, result.path, friction, response)
-            tracking_run.join()
-            tracking_run.restart(traj)
+            tracking_run.start(traj)
             verification = verify_trajectory(traj, checker, response.limits, request.verify,
                                              model=robot.model, friction=friction,
                                              path=result.path)
@@ -212,7 +227,7 @@ def _verify_and_track(request, response, timings, robot, checker, result, fricti
 
     response.stage = "tracking"
     try:
-        tracking = tracking_run.result()
+        tracking = tracking_run.result(traj)
     finally:
         timings["tracking"] = tracking_run.ms
     response.tracking = tracking.as_dict()
@@ -228,18 +243,24 @@ def _verify_and_track(request, response, timings, robot, checker, result, fricti
 
 
 class _TrackingRun:
-    """`simulate_tracking` of one trajectory on a thread of its own, started at once.
+    """`simulate_tracking` on a thread of its own, one trajectory at a time.
 
-    result() waits for it and returns its TrackingReport or raises what it raised; ms is
-    the simulation's own wall time (the "tracking" entry of timings_ms, which therefore
-    overlaps "verify"'s); join() waits without raising; restart(traj) runs it again on
-    another trajectory (after join)."""
+    start(traj) begins it on traj, first waiting for a run begun on another trajectory
+    (one begun on traj itself is kept); result(traj) waits for the run and returns its
+    TrackingReport or raises what it raised; ms is the simulation's own wall time (the
+    "tracking" entry of timings_ms, which therefore overlaps "verify"'s); join() waits
+    without raising."""
 
-    def __init__(self, robot, traj, options, friction):
+    def __init__(self, robot, options, friction):
         self._robot, self._options, self._friction = robot, options, friction
-        self.restart(traj)
+        self._thread, self._trajectory = None, None
 
-    def restart(self, traj) -> None:
+    def start(self, traj) -> None:
+        if self._thread is not None:
+            if traj is self._trajectory:
+                return
+            self._thread.join()
+        self._trajectory = traj
         self._report, self._error, self.ms = None, None, 0.0
         self._thread = threading.Thread(target=self._simulate, args=(traj,), daemon=True,
                                         name="zenplan-tracking")
@@ -256,14 +277,24 @@ class _TrackingRun:
             self.ms = (time.perf_counter() - t0) * 1e3
 
     def join(self) -> None:
-        self._thread.join()
+        if self._thread is not None:
+            self._thread.join()
 
-    def result(self):
+    def result(self, traj):
+        """The report of the run on traj (RuntimeError if the last run began on another)."""
+        if traj is not self._trajectory:
+            raise RuntimeError("the tracking simulation ran on another trajectory")
         self._thread.join()
         if self._error is not None:
             raise self._error
         return self._report
 
+
+# a trajectory whose torques at its samples stay at or below this fraction of the effort
+# limits is taken to pass the check on the verification grid, and its tracking simulation
+# begins meanwhile (on 150 MotionBenchMaker answers: 50 such, every one passed; a wrong guess
+# costs time, never correctness: the simulation then runs again on the final trajectory)
+LIKELY_FEASIBLE = 0.98
 
 # time laws whose motion leaves the planner's straight segments (corners cut or rounded)
 LAWS_LEAVING_THE_PATH = ("cubic", "quintic", "trapezoidal")
@@ -304,13 +335,20 @@ def _dynamics_model(robot, request):
     return dataclasses.replace(robot, model=model), friction
 
 
-def _torque_check(robot, traj, request, path, friction, response):
+def _torque_check(robot, traj, request, path, friction, response, likely_final=None):
     """(trajectory, torque report at its samples). With dynamics.check_torque the torques
     are judged where the verification will judge them, every 1 / verify.rate s along the
     law, not only at the returned samples; when they exceed the limits there and
     dynamics.retime is on, the trajectory is retimed (TOPP-RA with the torque constraint,
-    else the smallest uniform slow-down), otherwise TorqueInfeasible."""
+    else the smallest uniform slow-down), otherwise TorqueInfeasible.
+
+    likely_final (or None) is called with a trajectory about to be judged that will likely
+    be the answer: the input when its torques at the samples stay below LIKELY_FEASIBLE of
+    the limits, TOPP-RA's retimed one (the caller starts the tracking simulation on it)."""
     report = check_torque(robot.model, robot.effort_limit, traj, friction=friction)
+    if likely_final is not None and (not request.dynamics.check_torque
+                                     or np.max(report.peak_torque_ratio) <= LIKELY_FEASIBLE):
+        likely_final(traj)
     if not request.dynamics.check_torque:
         return traj, report
     check_dt = 1.0 / request.verify.rate
@@ -319,7 +357,8 @@ def _torque_check(robot, traj, request, path, friction, response):
         out = retime(traj, robot.model, robot.effort_limit, friction=friction, path=path,
                      velocity_limit=lim.velocity, acceleration_limit=lim.acceleration,
                      dt=request.timing.dt, max_slowdown=request.dynamics.max_slowdown,
-                     check_dt=check_dt, joint_names=robot.joint_names)  # TorqueInfeasible if nothing helps
+                     check_dt=check_dt, joint_names=robot.joint_names,
+                     on_candidate=likely_final)  # TorqueInfeasible if nothing helps
         if out.method is not RetimeMethod.UNCHANGED:
             response.retimed = out.as_dict()
         return out.trajectory, out.report
