@@ -59,7 +59,8 @@ class Retimed:
     report: torque check of `trajectory` at its own samples (tau aligned with trajectory.t).
     verified: torque check of `trajectory` on the check grid (1 kHz when it has a law);
     torque_ok always holds for it.
-    original: the check-grid check of the input (None when a path was given).
+    original: the check of the input, at its samples when they already exceed the limits,
+    else on the check grid (None when a path was given).
     toppra_failure: why TOPP-RA did not produce the result (not tried, no feasible
     parameterization, ...), None when it did or was not needed.
     """
@@ -199,7 +200,11 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
 
     original = None
     if traj is not None:
-        original = check(traj)
+        # a trajectory over the limits at its own samples needs retiming whatever the check
+        # grid shows: the grid's check only when the samples pass
+        original = check_torque(model, lim, traj, friction=friction)
+        if original.torque_ok:
+            original = check(traj)
         if original.torque_ok:
             return done(traj, RetimeMethod.UNCHANGED, 1.0, original, None)
 
