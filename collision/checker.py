@@ -752,12 +752,12 @@ class CollisionChecker:
             separated = fast.separated(states[chunk], flags[chunk], *self._args)
             self.layer_stats.add("planes", started)
             for q, f, apart in zip(states[chunk], flags[chunk], separated):
-                if tries == 0:
-                    return False
                 if not apart:
-                    tries -= 1
                     if self._exact_collides(q, *self._split(f)):
                         return True
+                    tries -= 1
+                    if tries == 0:
+                        return False
         return False
 
     def _sphere_pass(self, qa: np.ndarray, qb: np.ndarray, probe: bool) -> int:
