@@ -37,6 +37,12 @@ from zenplan.timing.trajectory import Trajectory
 CHECK_DT = 1e-3
 """s, grid on which retime checks torques of a trajectory with a law (1 kHz)."""
 
+LIKELY_FEASIBLE = 0.98
+"""A trajectory whose torques at its samples stay at or below this fraction of the effort
+limits is offered to on_candidate as likely to pass the check grid too (on 150
+MotionBenchMaker answers 50 such, every one passed; a wrong guess costs the caller time,
+never correctness)."""
+
 _K_RTOL = 1e-4            # relative width of the final bisection bracket on k
 _VERIFY_RETRIES = 5       # bisections, each refined by the points where the last failed
 _INF_EFFORT = 1e9         # N m, stands in for an unlimited joint in TOPP-RA's constraint
@@ -141,9 +147,10 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
     time law applied); dt: s, sampling step of a new trajectory (default the input's, or
     0.01 s for a path); max_slowdown: largest k tried; check_dt: s, torque check grid;
     joint_names: (dof,) names for the messages (indices when None); on_candidate: called
-    with TOPP-RA's torque-limited trajectory before its check on the check grid, which it
-    nearly always passes (it is then returned as it is): lets a caller begin work on it
-    meanwhile (the pipeline's tracking simulation).
+    with a trajectory about to be checked on the check grid that will likely pass (it is
+    then returned as it is): the input when its torques at its samples stay within
+    LIKELY_FEASIBLE of the limits, TOPP-RA's torque-limited one; lets a caller begin work
+    on it meanwhile (the pipeline's tracking simulation).
 
     A trajectory with a law is checked at its law resampled every check_dt s (1 kHz), one
     without at its samples. A feasible input comes back UNCHANGED. Otherwise TOPP-RA with the
@@ -202,11 +209,15 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
     if traj is not None:
         # a trajectory over the limits at its own samples needs retiming whatever the check
         # grid shows: the grid's check only when the samples pass
-        original = check_torque(model, lim, traj, friction=friction)
-        if original.torque_ok:
+        at_samples = original = check_torque(model, lim, traj, friction=friction)
+        if at_samples.torque_ok:
+            if (on_candidate is not None
+                    and np.max(at_samples.peak_torque_ratio) <= LIKELY_FEASIBLE):
+                on_candidate(traj)
             original = check(traj)
-        if original.torque_ok:
-            return done(traj, RetimeMethod.UNCHANGED, 1.0, original, None)
+            if original.torque_ok:
+                return Retimed(traj, RetimeMethod.UNCHANGED, 1.0, at_samples, original,
+                               original, None)
 
     failure = "not tried: no path with velocity and acceleration limits was given"
     if path is not None and limits_given:

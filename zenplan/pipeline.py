@@ -290,12 +290,6 @@ class _TrackingRun:
         return self._report
 
 
-# a trajectory whose torques at its samples stay at or below this fraction of the effort
-# limits is taken to pass the check on the verification grid, and its tracking simulation
-# begins meanwhile (on 150 MotionBenchMaker answers: 50 such, every one passed; a wrong guess
-# costs time, never correctness: the simulation then runs again on the final trajectory)
-LIKELY_FEASIBLE = 0.98
-
 # time laws whose motion leaves the planner's straight segments (corners cut or rounded)
 LAWS_LEAVING_THE_PATH = ("cubic", "quintic", "trapezoidal")
 
@@ -342,17 +336,11 @@ def _torque_check(robot, traj, request, path, friction, response, likely_final=N
     dynamics.retime is on, the trajectory is retimed (TOPP-RA with the torque constraint,
     else the smallest uniform slow-down), otherwise TorqueInfeasible.
 
-    likely_final (or None) is called with a trajectory about to be judged that will likely
-    be the answer: the input when its torques at the samples stay below LIKELY_FEASIBLE of
-    the limits, TOPP-RA's retimed one (the caller starts the tracking simulation on it)."""
-    report = check_torque(robot.model, robot.effort_limit, traj, friction=friction)
-    if likely_final is not None and (not request.dynamics.check_torque
-                                     or np.max(report.peak_torque_ratio) <= LIKELY_FEASIBLE):
-        likely_final(traj)
-    if not request.dynamics.check_torque:
-        return traj, report
+    likely_final (or None) is called with a trajectory that will likely be the answer
+    before it is judged (retime's on_candidate; without the torque check, the input): the
+    caller starts the tracking simulation on it."""
     check_dt = 1.0 / request.verify.rate
-    if request.dynamics.retime:
+    if request.dynamics.check_torque and request.dynamics.retime:
         lim = applied_limits(robot.velocity_limit, robot.acceleration_limit, request.timing)
         out = retime(traj, robot.model, robot.effort_limit, friction=friction, path=path,
                      velocity_limit=lim.velocity, acceleration_limit=lim.acceleration,
@@ -362,6 +350,11 @@ def _torque_check(robot, traj, request, path, friction, response, likely_final=N
         if out.method is not RetimeMethod.UNCHANGED:
             response.retimed = out.as_dict()
         return out.trajectory, out.report
+    report = check_torque(robot.model, robot.effort_limit, traj, friction=friction)
+    if not request.dynamics.check_torque:
+        if likely_final is not None:
+            likely_final(traj)
+        return traj, report
     dense = check_torque(robot.model, robot.effort_limit, resampled(traj, check_dt),
                          friction=friction)
     if dense.torque_ok:
