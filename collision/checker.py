@@ -174,12 +174,15 @@ class CollisionChecker:
     def warm_up_proofs(self) -> None:
         """Run the kernels of the proofs behind the sphere layer once (separating planes,
         fast.separated; the exact layer's motion bound, fast.link_motion; the convex pieces'
-        kernels of collision/pieces.py, on empty stretches [1, 1] of an edge), so that numba
-        compiles them or loads them from its cache."""
+        kernels of collision/pieces.py, on empty stretches [1, 1] of an edge; the spheres'
+        clearance bounds), so that numba compiles them or loads them from its cache."""
         q = np.ascontiguousarray((self.robot.lower + self.robot.upper) / 2)
         qb = q.copy()
         qb[0] += 1e-3
         fast.separated(self._one_state, self._one_flags, *self._args)
+        fast.clearance_bounds(self._one_state, *self._args,
+                              np.empty((1, len(self.bodies), len(self._sphere_order))),
+                              np.empty((1, len(self.checked_pairs))))
         fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried, 1.0)
         self._place(q)
         if self.bodies:
@@ -280,6 +283,7 @@ class CollisionChecker:
             o_piece[o] = len(pieces)
             pieces.append(part)
         world = PieceSet.of(pieces) if pieces else PieceSet.of([shape_pieces(Shape("sphere", radius=1.0))])
+        self._obstacle_pieces = (world, o_piece)       # also min_clearance's bounds
         return (*world.arrays(), o_pose, o_piece, o_normal, o_offset, o_plane, o_pad,
                 np.ascontiguousarray(self._hulls.spheres.reshape(O, 4)))
 
@@ -434,6 +438,7 @@ class CollisionChecker:
         world = dict(zip(("box_c", "box_r", "box_h", "cap_a", "cap_b", "cap_r", "hs_n", "hs_d",
                           "o_cull", "skip"),
                          _world_arrays(self.world.obstacles, self.padding, self._ignored)))
+        self._sphere_order = np.array(sphere_layer_order(self.world.obstacles), dtype=np.int64)
         P = len(self._pairs)
         arrays = dict(placement=placement, axis=axis, l_local=self._links[1], l_radius=self._links[2],
                       g_local=self._groups[0], g_radius=self._groups[1], s_local=self._s_local,
@@ -943,44 +948,58 @@ class CollisionChecker:
     def min_clearance(self, states: np.ndarray) -> tuple[Clearance, int]:
         """The smallest clearance over the states (N, dof) rad and the index of the state
         that has it: exactly min over states and pairs of `_pair_clearance`, found by branch
-        and bound. Lower bounds come first (bounding spheres, then the convex stand-ins);
-        the exact distance is asked only of pairs whose bound is below the best found so
-        far, states with the smallest bounds first."""
-        states = np.array(states, dtype=float, ndmin=2)
+        and bound. Lower bounds come first: the sphere layer's spheres (every state in one
+        kernel call), bounding spheres, then the convex stand-ins and the convex pieces; the
+        exact distance is asked only of pairs whose bound is below the best found so far,
+        states with the smallest bounds first."""
+        states = np.array(states, dtype=float, ndmin=2, order="C")
         hulls = self._hulls
         left = np.array([leftover for _, _, leftover in hulls._obstacles])
         pair_geoms = [(p, a, b) for p, (i, j) in enumerate(self.checked_pairs)
                       for a in self._body_objects[i] for b in self._body_objects[j]]
+        pair_of = np.array([p for p, _, _ in pair_geoms], dtype=np.int64)
         first = np.array([a for _, a, _ in pair_geoms], dtype=np.int64)
         second = np.array([b for _, _, b in pair_geoms], dtype=np.int64)
-        bounds = []
-        for s, q in enumerate(states):
-            self._place(q, exact=False)
-            world = hulls.bounds - left[None, :]          # (geometries, obstacles)
-            t = self._geometry_poses[:, :, 3]
-            pairs = (np.linalg.norm(t[first] - t[second], axis=1)
-                     - hulls.reach[first] - hulls.reach[second])
-            bounds.append((min(world.min(initial=np.inf), pairs.min(initial=np.inf)), s,
-                           world, pairs))
+        # the spheres' bounds per body and obstacle, and per checked pair, for every state at
+        # once: a state whose bounds all exceed the best found is never placed
+        n, bodies, obstacles = len(states), len(self.bodies), len(self.world.obstacles)
+        sphere_world = np.empty((n, bodies, len(self._sphere_order)))
+        sphere_pairs = np.empty((n, len(self.checked_pairs)))
+        fast.clearance_bounds(states, *self._args, sphere_world, sphere_pairs)
+        by_obstacle = np.full((n, bodies, obstacles), np.inf)
+        by_obstacle[:, :, self._sphere_order] = sphere_world
+        geom_body = np.array(self._geom_body, dtype=np.int64)
+        # (states, geometries, obstacles) and (states, geometry pairs); a gap of 0 or less
+        # bounds no penetration depth (the negative clearance of shapes that touch)
+        sphere_world = _positive(by_obstacle[:, geom_body])
+        sphere_pairs = _positive(sphere_pairs[:, pair_of])
+        lows = np.minimum(sphere_world.min(axis=(1, 2), initial=np.inf),
+                          sphere_pairs.min(axis=1, initial=np.inf))
         best, where = self.rigid.clearance, 0   # the same in every state
-        for low, s, world, pairs in sorted(bounds, key=lambda b: b[0]):
-            if low >= best.distance:
+        for s in np.argsort(lows, kind="stable"):
+            if lows[s] >= best.distance:
                 break
             q = states[s]
             self._place(q, exact=False)
+            world = np.maximum(hulls.bounds - left[None, :], sphere_world[s])
+            t = self._geometry_poses[:, :, 3]
+            pairs = np.maximum(np.linalg.norm(t[first] - t[second], axis=1)
+                               - hulls.reach[first] - hulls.reach[second], sphere_pairs[s])
             candidates = [(world[k, o], 0, k, o) for k, o in zip(*np.nonzero(world < best.distance))]
-            candidates += [(pairs[n], 1, int(first[n]), int(second[n]))
-                           for n in np.flatnonzero(pairs < best.distance)]
+            candidates += [(pairs[m], 1, int(first[m]), int(second[m]))
+                           for m in np.flatnonzero(pairs < best.distance)]
             for bound, kind, a, b in sorted(candidates):
                 if bound >= best.distance:
                     break
                 if kind == 0:
-                    if b not in self._flat and self._hull_world(a, b) >= best.distance:
+                    if b not in self._flat and (self._hull_world(a, b) >= best.distance
+                                                or self._pieces_world(a, b) >= best.distance):
                         continue
                     d = self._world_clearance(q, a, b)
                     names = (self.bodies[self._geom_body[a]].name, self._obstacle_names[b])
                 else:
-                    if hulls.pair_distance(a, b) >= best.distance:
+                    if (hulls.pair_distance(a, b) >= best.distance
+                            or self._pieces_pair(a, b) >= best.distance):
                         continue
                     self._place(q, [self._geom_body[a], self._geom_body[b]])
                     d = _signed_distance(self._objects[a], self._objects[b])
@@ -997,6 +1016,22 @@ class CollisionChecker:
         geometry, pose, leftover = hulls._obstacles[o]
         return hulls._pair(hulls._geometry[k], hulls._pose[k], geometry, pose) - leftover - MARGIN
 
+    def _pieces_world(self, k: int, o: int) -> float:
+        """Lower bound (m, padding subtracted) on the clearance of placed geometry k to
+        bounded obstacle o from their convex pieces; -inf where they may touch (no bound on
+        a penetration depth)."""
+        pieces, piece_of = self._obstacle_pieces
+        bound = self._convex.bound(k, self._geometry_poses[k], int(piece_of[o]),
+                                   self.world.obstacles[o].pose, other=pieces) - MARGIN
+        return bound if bound > 0.0 else -np.inf
+
+    def _pieces_pair(self, a: int, b: int) -> float:
+        """Lower bound (m) on the distance of placed geometries a and b from their convex
+        pieces; -inf where they may touch."""
+        poses = self._geometry_poses
+        bound = self._convex.bound(a, poses[a], b, poses[b]) - MARGIN
+        return bound if bound > 0.0 else -np.inf
+
     def _world_clearance(self, q: np.ndarray, k: int, o: int) -> float:
         """Exact clearance (m, padding subtracted) of robot geometry k to obstacle o at q."""
         if o in self._flat:      # the halfspace padded, the plane not
@@ -1004,6 +1039,12 @@ class CollisionChecker:
             return self._distance(k, o) - (self.padding if plane else 0.0)
         self._place(q, [self._geom_body[k]])
         return _signed_distance(self._objects[k], self._unpadded_obstacles[o]) - self.padding
+
+
+def _positive(bounds: np.ndarray) -> np.ndarray:
+    """Lower bounds on distances, with those of 0 or less (shapes that may touch) replaced
+    by -inf: they bound a distance, not a penetration depth."""
+    return np.where(bounds > 0.0, bounds, -np.inf)
 
 
 def _signed_distance(a: fcl.CollisionObject, b: fcl.CollisionObject) -> float:
@@ -1250,16 +1291,26 @@ def _cached_spheres(body: _Body):
     return _SPHERE_CACHE[key][0]
 
 
+def _sphere_kind(shape) -> str:
+    """How the sphere layer bounds an obstacle shape: "box" (an OBB), "cap" (a capsule) or
+    "hs" (a halfspace)."""
+    return "box" if shape.kind in ("box", "mesh") else "cap" if shape.kind in PRIMITIVE_KINDS else "hs"
+
+
+def sphere_layer_order(obstacles) -> list[int]:
+    """The world obstacle index of each of the sphere layer's obstacles: boxes, then
+    capsules, then halfspaces, each in world order (_world_arrays)."""
+    kinds = [_sphere_kind(o.shape) for o in obstacles]
+    return [k for kind in ("box", "cap", "hs") for k, other in enumerate(kinds) if other == kind]
+
+
 def _world_arrays(obstacles, pad: float, ignored: np.ndarray):
     """Bounding shapes of the obstacles for the sphere layer: OBBs, capsules, halfspaces,
     each grown by the padding, and culling spheres around them (fast.py: world); `ignored`
     (bodies, obstacles) bool marks body/obstacle pairs never checked."""
     boxes, caps, halves = [], [], []
-    order = {"box": [], "cap": [], "hs": []}
-    for k, o in enumerate(obstacles):
+    for o in obstacles:
         R, t, s = o.pose[:3, :3], o.pose[:3, 3], o.shape
-        kind = "box" if s.kind in ("box", "mesh") else "cap" if s.kind in PRIMITIVE_KINDS else "hs"
-        order[kind].append(k)
         if s.kind == "box":
             boxes.append((t, R, np.asarray(s.size) / 2 + pad))
         elif s.kind == "mesh":
@@ -1290,7 +1341,7 @@ def _world_arrays(obstacles, pad: float, ignored: np.ndarray):
     hs_d = np.array([h[1] for h in halves])
     cull = np.concatenate([np.c_[box_c, box_br], np.c_[cap_c, cap_br],
                            np.c_[np.zeros((len(hs_d), 3)), np.full(len(hs_d), np.inf)]]).reshape(-1, 4)
-    columns = order["box"] + order["cap"] + order["hs"]
+    columns = sphere_layer_order(obstacles)
     skip = np.ascontiguousarray(ignored[:, columns].astype(np.uint8)).reshape(len(ignored), len(columns))
     return box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d, cull, skip
 

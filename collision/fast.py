@@ -1139,3 +1139,66 @@ def state_check(Q, lower, upper, floats, ints, flags):
     if _plane_candidate(row, floats, ints) and _separated_at(T, row, floats, ints):
         return 0
     return 2
+
+
+@njit(cache=True)
+def clearance_bounds(Q, floats, ints, world, pairs_out):
+    """Lower bounds from the spheres on clearances at each state Q[i] (N, dof):
+    world[i, l, o] (m) from link l to sphere-layer obstacle o (its bounding shape, padding
+    included: a bound on the padded clearance; inf where skip[l, o]), pairs_out[i, p] between
+    the links of checked pair p. The spheres contain their link's geometry, so the least
+    gap from a sphere to the obstacle (or to a sphere of the other link) bounds the
+    geometry's; coarser spheres (link, group) stand in where they are already farther than
+    the least found (CollisionChecker.min_clearance's branch and bound)."""
+    parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
+    l_joint, l_local, l_radius, l_gfirst, l_glast = _fields(
+        floats, ints, "l_joint l_local l_radius l_gfirst l_glast")
+    g_local, g_radius, g_first, g_last = _fields(floats, ints, "g_local g_radius g_first g_last")
+    s_local, s_radius = _fields(floats, ints, "s_local s_radius")
+    box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d, skip, pairs = _fields(
+        floats, ints, "box_c box_r box_h cap_a cap_b cap_r hs_n hs_d skip pairs")
+    J, L, G, S, P = parent.shape[0], l_joint.shape[0], g_first.shape[0], s_local.shape[0], pairs.shape[0]
+    B, C = box_c.shape[0], cap_a.shape[0]
+    O = B + C + hs_n.shape[0]
+    T = np.empty((J, 3, 4))
+    lcenters, gcenters, centers = np.empty((L, 3)), np.empty((G, 3)), np.empty((S, 3))
+    for i in range(Q.shape[0]):
+        _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
+        for l in range(L):
+            j = l_joint[l]
+            _place(T, j, l_local[l], lcenters[l])
+            for g in range(l_gfirst[l], l_glast[l]):
+                _place(T, j, g_local[g], gcenters[g])
+                for s in range(g_first[g], g_last[g]):
+                    _place(T, j, s_local[s], centers[s])
+        for l in range(L):
+            for o in range(O):
+                if skip[l, o]:
+                    world[i, l, o] = np.inf
+                    continue
+                least = _obstacle_gap(lcenters[l], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
+                                      cap_r, hs_n, hs_d) - l_radius[l]
+                if l_glast[l] > l_gfirst[l]:
+                    least = np.inf
+                for g in range(l_gfirst[l], l_glast[l]):
+                    if _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
+                                     cap_r, hs_n, hs_d) - g_radius[g] >= least:
+                        continue
+                    for s in range(g_first[g], g_last[g]):
+                        least = min(least, _obstacle_gap(centers[s], o, B, C, box_c, box_r, box_h,
+                                                         cap_a, cap_b, cap_r, hs_n, hs_d) - s_radius[s])
+                world[i, l, o] = least
+        for p in range(P):
+            la, lb = pairs[p, 0], pairs[p, 1]
+            least = _dist(lcenters[la], lcenters[lb]) - l_radius[la] - l_radius[lb]
+            if l_glast[la] > l_gfirst[la] and l_glast[lb] > l_gfirst[lb]:
+                least = np.inf
+            for ga in range(l_gfirst[la], l_glast[la]):
+                for gb in range(l_gfirst[lb], l_glast[lb]):
+                    if _dist(gcenters[ga], gcenters[gb]) - g_radius[ga] - g_radius[gb] >= least:
+                        continue
+                    for sa in range(g_first[ga], g_last[ga]):
+                        for sb in range(g_first[gb], g_last[gb]):
+                            least = min(least, _dist(centers[sa], centers[sb]) - s_radius[sa]
+                                        - s_radius[sb])
+            pairs_out[i, p] = least

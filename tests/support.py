@@ -1,6 +1,8 @@
 """What tests share: the repo and shared-data paths, free loopback ports, polling until a
 condition holds (instead of sleeping), and `zenplan serve` subprocesses."""
 
+import importlib.metadata
+import importlib.util
 import socket
 import subprocess
 import sys
@@ -10,6 +12,19 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 MBM = ROOT.parent / "shared" / "mbm"     # the shared MotionBenchMaker data (tests marked mbm)
+
+
+def missing_robots_extra() -> str | None:
+    """The distribution of the optional `robots` extra that is not installed (the test
+    robots' meshes: example-robot-data, pycollada for its .dae files), or None."""
+    for dist, module in (("example-robot-data", None), ("pycollada", "collada")):
+        try:
+            importlib.metadata.distribution(dist)
+        except importlib.metadata.PackageNotFoundError:
+            return dist
+        if module and importlib.util.find_spec(module) is None:
+            return dist
+    return None
 
 
 def free_port() -> int:

@@ -6,7 +6,9 @@ import pytest
 from zenplan.collision import CollisionChecker
 from zenplan.worlds import load_world
 
-from support import MBM
+from support import MBM, ROOT, missing_robots_extra
+
+ROBOTS = ROOT / "tests" / "data" / "robots"     # bench/robots.py's test robots and problems
 
 URDF = """<robot name="probe">
   <link name="base"/>
@@ -118,29 +120,45 @@ def _exhaustive_clearance(world, q) -> float:
 
 
 def _world(name: str):
-    if not name.startswith("mbm:"):
-        return load_world(name)
+    """A built-in world; "mbm:FAMILY", the first shared MBM problem's; "robot:ROBOT/FAMILY",
+    the first fixed problem of a test robot (tests/data/robots), with its goal (rad), a
+    state close to the obstacles."""
+    if not name.startswith(("mbm:", "robot:")):
+        return load_world(name), None
     from zenplan.worlds.moveit import load_moveit_request, moveit_world
 
-    family = MBM / "problems" / name[4:]
+    if name.startswith("mbm:"):
+        family = MBM / "problems" / name[4:]
+        urdf, srdf = MBM / "panda" / "panda.urdf", MBM / "panda" / "panda.srdf"
+    else:
+        robot, family_name = name[6:].split("/")
+        urdf, srdf = ROBOTS / robot / f"{robot}.urdf", ROBOTS / robot / f"{robot}.srdf"
+        family = ROBOTS / "problems" / f"{family_name}_{robot}"
     problem = load_moveit_request(family / "request0001.yaml")
-    return moveit_world(MBM / "panda" / "panda.urdf", MBM / "panda" / "panda.srdf",
-                        family / "scene0001.yaml", group=problem.group,
-                        joint_values=problem.start)
+    world = moveit_world(urdf, srdf, family / "scene0001.yaml", group=problem.group,
+                         joint_values=problem.start)
+    return world, np.array([problem.goal[j] for j in world.robot.joint_names])
 
 
 @pytest.mark.parametrize("world_name", [
     "arm7_table", "planar2r_wall",
     pytest.param("mbm:box_panda", marks=pytest.mark.mbm),
-    pytest.param("mbm:bookshelf_small_panda", marks=pytest.mark.mbm)])
+    pytest.param("mbm:bookshelf_small_panda", marks=pytest.mark.mbm),
+    pytest.param("robot:kinova_j2s6s200/cage", marks=pytest.mark.skipif(
+        missing_robots_extra() is not None,
+        reason="the test robots' meshes need the optional extra (pip install 'zenplan[robots]')"))])
 def test_branch_and_bound_clearance_is_the_exhaustive_minimum(world_name):
     """min_clearance over many states equals the exhaustive minimum of exact FCL distances
-    over every state, obstacle and link pair (bounds only decide what is skipped)."""
-    world = _world(world_name)
+    over every state, obstacle and link pair (bounds only decide what is skipped: bounding
+    spheres, the sphere layer's spheres, hulls, convex pieces)."""
+    world, close = _world(world_name)
     checker = CollisionChecker(world)
     rng = np.random.default_rng(3)
     states = [q for q in rng.uniform(world.robot.lower, world.robot.upper, (60, world.robot.dof))
               if checker.is_valid(q)][:12]
+    if close is not None:        # the goal in its cage, and states about it
+        states += [q for q in close + rng.normal(0.0, 0.02, (12, world.robot.dof))
+                   if checker.is_valid(q)][:4] + [close]
     assert len(states) >= 8
     best, where = checker.min_clearance(np.array(states))
     truth = [_exhaustive_clearance(world, q) for q in states]

@@ -11,8 +11,6 @@ world's shapes).
 """
 
 import filecmp
-import importlib.metadata
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -24,21 +22,10 @@ import yaml
 from zenplan.worlds.moveit import load_moveit_request, moveit_world
 
 from dense_check import DenseChecker
-from support import ROOT
+from support import ROOT, missing_robots_extra
 
 
-def _missing_extra() -> str | None:
-    for dist, module in (("example-robot-data", None), ("pycollada", "collada")):
-        try:
-            importlib.metadata.distribution(dist)
-        except importlib.metadata.PackageNotFoundError:
-            return dist
-        if module and importlib.util.find_spec(module) is None:
-            return dist
-    return None
-
-
-MISSING = _missing_extra()
+MISSING = missing_robots_extra()
 pytestmark = pytest.mark.skipif(
     MISSING is not None,
     reason=f"{MISSING} not installed: the test robots need the optional extra "
