@@ -114,12 +114,15 @@ class FeasibilityReport:
     exceeds its limit (the lowest joint index if several do at that sample), or None.
     margin: (dof,) 1 - peak_torque_ratio, the fraction of each joint's effort limit left
     unused at its peak (1 for an unlimited joint; negative by how much it is exceeded).
+    samples: the trajectory whose samples tau is of (check_torque's input), or None: lets
+    the verification reuse torques computed on exactly its own samples.
     """
 
     tau: np.ndarray
     peak_torque_ratio: np.ndarray
     torque_ok: bool
     first_violation: tuple[float, int] | None
+    samples: Trajectory | None = None
 
     @property
     def margin(self) -> np.ndarray:
@@ -141,8 +144,10 @@ class FeasibilityReport:
                 "margin": [float(m) for m in self.margin]}
 
 
-def torque_report(t: np.ndarray, tau: np.ndarray, lim: np.ndarray) -> FeasibilityReport:
-    """FeasibilityReport of torques tau (N, dof) N m at times t (N,) s against lim (dof,)."""
+def torque_report(t: np.ndarray, tau: np.ndarray, lim: np.ndarray,
+                  samples: Trajectory | None = None) -> FeasibilityReport:
+    """FeasibilityReport of torques tau (N, dof) N m at times t (N,) s against lim (dof,);
+    samples: the trajectory they are of, if known."""
     abs_tau = np.abs(tau)
     ratio = abs_tau.max(axis=0) / lim
     over = abs_tau > lim
@@ -152,7 +157,7 @@ def torque_report(t: np.ndarray, tau: np.ndarray, lim: np.ndarray) -> Feasibilit
         j = int(np.flatnonzero(over[k])[0])
         first = (float(t[k]), j)
     return FeasibilityReport(tau=tau, peak_torque_ratio=ratio, torque_ok=first is None,
-                             first_violation=first)
+                             first_violation=first, samples=samples)
 
 
 def check_torque(model: pin.Model, effort_limit, traj: Trajectory, *,
@@ -169,4 +174,5 @@ def check_torque(model: pin.Model, effort_limit, traj: Trajectory, *,
     dof = _check_model(model)
     lim = _effort_limit(effort_limit, dof)
     t, q, qd, qdd = _trajectory(traj, dof)
-    return torque_report(t, inverse_dynamics(model, q, qd, qdd, friction=friction), lim)
+    return torque_report(t, inverse_dynamics(model, q, qd, qdd, friction=friction), lim,
+                         samples=traj)

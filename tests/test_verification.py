@@ -164,3 +164,35 @@ def test_torques_are_judged_at_the_verification_rate_not_at_the_samples():
     assert answer["status"] == "SUCCESS", answer["message"]
     assert answer["retimed"]["method"] in ("toppra", "time_scaling")
     assert max(answer["verification"]["limit_usage"]["effort"]) <= 1 + 1e-6
+
+
+def test_torques_computed_on_the_verification_grid_are_reused_exactly(arm7):
+    """The dynamics stage's torque check on the verification grid hands its samples and
+    torques to the verification: the report is the one computed from scratch, and torques
+    of another grid or another trajectory are not taken."""
+    from zenplan.dynamics import check_torque, resampled
+
+    checker = CollisionChecker(arm7)
+    robot = arm7.robot
+    path = np.array([arm7.configurations["ready"], arm7.configurations["goal"]])
+    traj = time_parameterize(path, robot.velocity_limit, robot.acceleration_limit, TimingOptions())
+    limits = {"velocity": robot.velocity_limit.tolist(),
+              "acceleration": robot.acceleration_limit.tolist(), "jerk": None,
+              "effort": robot.effort_limit.tolist()}
+    options = VerifyOptions()
+    fresh = verify_trajectory(traj, checker, limits, options, model=robot.model, path=path)
+    on_grid = check_torque(robot.model, robot.effort_limit, resampled(traj, 1.0 / options.rate))
+    reused = verify_trajectory(traj, checker, limits, options, model=robot.model, path=path,
+                               effort=on_grid)
+    assert reused.as_dict() == fresh.as_dict()
+    # wrong torques on another grid, or of another trajectory on the same grid (the way
+    # back), are ignored
+    coarse = check_torque(robot.model, robot.effort_limit, resampled(traj, 0.01))
+    back = time_parameterize(path[::-1], robot.velocity_limit, robot.acceleration_limit,
+                             TimingOptions())
+    assert back.duration == traj.duration
+    foreign = check_torque(robot.model, robot.effort_limit, resampled(back, 1.0 / options.rate))
+    for effort in (coarse, foreign):
+        effort.tau[:] = 1e6           # would fail the effort check if it were used
+        assert verify_trajectory(traj, checker, limits, options, model=robot.model, path=path,
+                                 effort=effort).as_dict() == fresh.as_dict()

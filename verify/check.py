@@ -19,8 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from zenplan.collision import CollisionChecker
-from zenplan.dynamics import inverse_dynamics
+from zenplan.dynamics import FeasibilityReport, inverse_dynamics
 from zenplan.timing import Trajectory
+from zenplan.timing.timeline import time_grid
 from zenplan.verify.options import VerifyOptions
 
 
@@ -62,7 +63,8 @@ ON_EDGE = 1e-12
 
 def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
                       options: VerifyOptions, *, model=None, friction=None,
-                      path: np.ndarray | None = None) -> VerificationReport:
+                      path: np.ndarray | None = None,
+                      effort: FeasibilityReport | None = None) -> VerificationReport:
     """Resample `traj` at options.rate and check it against `limits` ({"velocity",
     "acceleration", "jerk" (or None), "effort" (or None)} per-joint lists, as applied) and
     the robot's position limits, and its motion for collision with `checker`.
@@ -70,12 +72,21 @@ def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
     model: pinocchio model for the effort check (with payload); friction: a dynamics.Friction
     added to the inverse dynamics, or None. path: (K, dof) rad waypoints whose every edge
     `checker` certified free (the planner's path), or None to check every motion.
+    effort: the torques of traj under this model and friction at exactly this check's
+    samples, computed already (the dynamics stage's check on the verification grid,
+    dynamics.resampled at 1 / options.rate): its samples and torques are used instead of
+    evaluating them again; ignored (recomputed) unless its samples are traj's law on this
+    very grid.
     """
     robot = checker.robot
     names = robot.joint_names
-    t = np.arange(0.0, traj.duration, 1.0 / options.rate)
-    t = np.append(t, traj.duration) if traj.duration - t[-1] > 1e-12 else t
-    if traj.law is not None:
+    t = time_grid(traj.duration, 1.0 / options.rate)
+    samples = None if effort is None else effort.samples
+    reuse = (traj.law is not None and samples is not None and samples.law is traj.law
+             and samples.t.shape == t.shape and np.array_equal(samples.t, t))
+    if reuse:
+        q, qd, qdd, qddd = samples.q, samples.qd, samples.qdd, samples.qddd
+    elif traj.law is not None:
         q, qd, qdd, qddd = (traj(t, k) for k in range(4))
     else:   # samples only: the samples themselves
         t, q, qd, qdd, qddd = traj.t, traj.q, traj.qd, traj.qdd, traj.qddd
@@ -87,7 +98,7 @@ def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
             np.abs(values) / np.asarray(limits[kind])
     usage["effort"] = None
     if model is not None and limits.get("effort") is not None:
-        tau = inverse_dynamics(model, q, qd, qdd, friction=friction)
+        tau = effort.tau if reuse else inverse_dynamics(model, q, qd, qdd, friction=friction)
         usage["effort"] = np.abs(tau) / np.asarray(limits["effort"])
     violation = None
     for kind, used in usage.items():

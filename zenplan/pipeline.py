@@ -181,33 +181,35 @@ def _run_stages(request: Request, response: Response, timings: dict, on_work) ->
                 if budget.within_caps(request, candidate.duration):
                     tracking_run.start(candidate)
 
-            traj, report = _torque_check(robot, traj, request, result.path, friction, response,
-                                         likely_final)
+            traj, report, on_grid = _torque_check(robot, traj, request, result.path, friction,
+                                                  response, likely_final)
             budget.check_duration(request, traj.duration, "dynamics.max_slowdown")
         report_work(traj)
         tracking_run.start(traj)      # kept when it began on this very trajectory
         _verify_and_track(request, response, timings, robot, checker, result, friction,
-                          traj, report, tracking_run)
+                          traj, report, on_grid, tracking_run)
     finally:
         if tracking_run is not None:   # also on a failure: no simulation outlives its request
             tracking_run.join()
 
 
 def _verify_and_track(request, response, timings, robot, checker, result, friction, traj,
-                      report, tracking_run):
+                      report, on_grid, tracking_run):
     with _timed(timings, "verify", response):
         verification = verify_trajectory(traj, checker, response.limits, request.verify,
-                                         model=robot.model, friction=friction, path=result.path)
+                                         model=robot.model, friction=friction, path=result.path,
+                                         effort=on_grid)
         if not verification.collision_free and request.timing.method in LAWS_LEAVING_THE_PATH:
             # the corner-cutting law's motion collides: follow the certified path exactly
             fallback = dataclasses.replace(request.timing, method="toppra")
             traj = _time_law(result.path, robot, fallback)
             response.limits = _limits(robot, fallback)
-            traj, report = _torque_check(robot, traj, request, result.path, friction, response)
+            traj, report, on_grid = _torque_check(robot, traj, request, result.path, friction,
+                                                  response)
             tracking_run.start(traj)
             verification = verify_trajectory(traj, checker, response.limits, request.verify,
                                              model=robot.model, friction=friction,
-                                             path=result.path)
+                                             path=result.path, effort=on_grid)
             response.timing_fallback = "toppra"
     response.trajectory = {"t": traj.t, "q": traj.q, "qd": traj.qd, "qdd": traj.qdd,
                            "tau": report.tau}
@@ -330,7 +332,8 @@ def _dynamics_model(robot, request):
 
 
 def _torque_check(robot, traj, request, path, friction, response, likely_final=None):
-    """(trajectory, torque report at its samples). With dynamics.check_torque the torques
+    """(trajectory, torque report at its samples, torque report on the verification grid or
+    None: what the verification reuses). With dynamics.check_torque the torques
     are judged where the verification will judge them, every 1 / verify.rate s along the
     law, not only at the returned samples; when they exceed the limits there and
     dynamics.retime is on, the trajectory is retimed (TOPP-RA with the torque constraint,
@@ -349,16 +352,16 @@ def _torque_check(robot, traj, request, path, friction, response, likely_final=N
                      on_candidate=likely_final)  # TorqueInfeasible if nothing helps
         if out.method is not RetimeMethod.UNCHANGED:
             response.retimed = out.as_dict()
-        return out.trajectory, out.report
+        return out.trajectory, out.report, out.verified
     report = check_torque(robot.model, robot.effort_limit, traj, friction=friction)
     if not request.dynamics.check_torque:
         if likely_final is not None:
             likely_final(traj)
-        return traj, report
+        return traj, report, None
     dense = check_torque(robot.model, robot.effort_limit, resampled(traj, check_dt),
                          friction=friction)
     if dense.torque_ok:
-        return traj, report
+        return traj, report, dense
     t_bad, joint = dense.first_violation
     raise TorqueInfeasible(f"joint {robot.joint_names[joint]} exceeds its effort limit "
                            f"({robot.effort_limit[joint]:g} N m) at t = {t_bad:.3f} s; "
