@@ -226,7 +226,8 @@ def gravity(arrays: RigidBodyArrays, q) -> np.ndarray:
 
 def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controller: str,
              q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd, viscous, coulomb,
-             has_friction: bool, effort_limit) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+             has_friction: bool, effort_limit, same_model: bool = False
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The closed-loop simulation of `dynamics.tracking.simulate_tracking`, in one call.
 
     plant: the true model; controller_model: the controller's (mass mismatch); controller:
@@ -237,13 +238,17 @@ def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controll
     kp: (dof,) 1/s^2, kd: (dof,) 1/s, per joint (pd_plus: already times diag M^(q_d(0)), in
     N m/rad and N m s/rad). viscous (dof,) N m s/rad, coulomb (dof,) N m: the plant's
     friction, used only when has_friction. effort_limit: (dof,) N m, torques are clipped to it.
+    same_model: the controller's model is the plant's (no mass mismatch): with
+    computed_torque, no friction and no clipping, the plant's acceleration at the start of a
+    step is then the commanded one, ABA(q, qd, RNEA(q, qd, a)) = a, and RK4's first stage
+    takes it without an ABA call (the same result to rounding, a quarter of the plant's work).
     Returns q: (K+1, dof) rad at the instants, tau: (K, dof) N m applied over each step,
     saturated: (K,) bool, some commanded torque exceeded its limit at that step.
     """
     return _simulate(plant.as_tuple(), controller_model.as_tuple(), CONTROLLER_CODE[controller],
                      _state(q0), _state(qd0), _state(q_ref), _state(qd_ref), _state(a_ref),
                      _state(v_ref), _state(steps), _state(kp), _state(kd), _state(viscous),
-                     _state(coulomb), bool(has_friction), _state(effort_limit))
+                     _state(coulomb), bool(has_friction), _state(effort_limit), bool(same_model))
 
 
 # ----------------------------------------------------------------------------- kernels
@@ -622,9 +627,11 @@ def _sign(x):
 
 @njit(cache=True, nogil=True)
 def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd,
-              viscous, coulomb, has_friction, limit):
+              viscous, coulomb, has_friction, limit, same_model):
     """See `simulate`. Per step k: the controller's torque from the state at t_k, clipped
     and held; classical RK4 on (q, qd)' = (qd, ABA(q, qd, u - Fv qd - Fs sgn(qd)))."""
+    # the first stage's acceleration is the commanded one (see `simulate`)
+    inverse_of_plant = same_model and controller == COMPUTED_TORQUE and not has_friction
     dof = q0.size
     count = steps.size
     q = np.empty((count + 1, dof))
@@ -646,6 +653,7 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
     v2, v3, v4 = np.empty(dof), np.empty(dof), np.empty(dof)
     for k in range(count):
         qk, vk, h = q[k], v[k], steps[k]
+        commanded = False
         if controller != NO_CONTROL:
             if controller == COMPUTED_TORQUE:
                 for j in range(dof):
@@ -665,6 +673,7 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
                     saturated[k] = True
                 u[j] = min(max(cmd[j], -limit[j]), limit[j])
                 tau[k, j] = u[j]
+            commanded = inverse_of_plant and not saturated[k]
         half = 0.5 * h
         for stage in range(4):
             # stage states: (qk, vk), (qk + h/2 vk, v2), (qk + h/2 v2, v3), (qk + h v3, v4)
@@ -687,6 +696,10 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
                     v4[j] = vk[j] + h * a3[j]
                     qs[j] = qk[j] + h * v3[j]
                 vs, out = v4, a4
+            if stage == 0 and commanded:
+                for j in range(dof):
+                    a1[j] = desired[j]
+                continue
             if has_friction:
                 for j in range(dof):
                     applied[j] = u[j] - viscous[j] * vs[j] - coulomb[j] * _sign(vs[j])

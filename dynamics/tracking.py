@@ -207,7 +207,7 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     if packed:
         q, tau, saturated = kernels.simulate(
             plant_arrays, ctrl_arrays, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d,
-            np.diff(times), kp, kd, viscous, coulomb, has_friction, lim)
+            np.diff(times), kp, kd, viscous, coulomb, has_friction, lim, ctrl is model)
     else:
         q, tau, saturated = _simulate_with_pinocchio(
             model, ctrl, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d, np.diff(times), kp,
@@ -236,7 +236,7 @@ def _simulate_with_pinocchio(model: pin.Model, ctrl: pin.Model, controller: str,
     q = np.empty((steps + 1, dof))
     v = np.empty((steps + 1, dof))
     q[0], v[0] = q0, qd0
-    commanded = np.zeros((steps, dof))
+    commands = np.zeros((steps, dof))
     tau = np.zeros((steps, dof))
     data, ctrl_data = model.createData(), ctrl.createData()
     aba, rnea, gravity = pin.aba, pin.rnea, pin.computeGeneralizedGravity
@@ -248,23 +248,29 @@ def _simulate_with_pinocchio(model: pin.Model, ctrl: pin.Model, controller: str,
             u = u - viscous * vs - coulomb * np.sign(vs)
         return aba(model, data, qs, vs, u)
 
+    # the first stage's acceleration is the commanded one (see kernels.simulate)
+    inverse_of_plant = ctrl is model and controller == "computed_torque" and not has_friction
     for k in range(steps):
         qk, vk, h = q[k], v[k], hs[k]
+        commanded = None
         if controller == "none":
             u = zero
         else:
             e, e_dot = q_d[k] - qk, qd_d[k] - vk
             if controller == "computed_torque":
-                cmd = rnea(ctrl, ctrl_data, qk, vk, a_d[k] + kp * e + kd * e_dot)
+                desired = a_d[k] + kp * e + kd * e_dot
+                cmd = rnea(ctrl, ctrl_data, qk, vk, desired)
                 if has_friction:
                     cmd = cmd + viscous * v_d[k] + coulomb * np.sign(v_d[k])
             else:
                 cmd = gravity(ctrl, ctrl_data, qk) + kp * e + kd * e_dot
-            commanded[k] = cmd
+            commands[k] = cmd
             u = np.clip(cmd, neg_lim, lim)
             tau[k] = u
+            if inverse_of_plant and not (np.abs(cmd) > lim).any():
+                commanded = desired
         hh = 0.5 * h
-        a1 = accel(qk, vk, u)
+        a1 = accel(qk, vk, u) if commanded is None else commanded
         v2 = vk + hh * a1
         a2 = accel(qk + hh * vk, v2, u)
         v3 = vk + hh * a2
@@ -273,4 +279,4 @@ def _simulate_with_pinocchio(model: pin.Model, ctrl: pin.Model, controller: str,
         a4 = accel(qk + h * v3, v4, u)
         q[k + 1] = qk + (h / 6.0) * (vk + 2.0 * (v2 + v3) + v4)
         v[k + 1] = vk + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
-    return q, tau, (np.abs(commanded) > lim).any(axis=1)
+    return q, tau, (np.abs(commands) > lim).any(axis=1)

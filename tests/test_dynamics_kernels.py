@@ -254,6 +254,28 @@ def test_tracking_kernel_matches_the_pinocchio_loop(demo, controller, mass_scale
         assert getattr(fast, field) == pytest.approx(getattr(slow, field), rel=1e-6, abs=1e-12)
 
 
+def test_the_first_stage_shortcut_of_an_exact_computed_torque_loop_changes_nothing(demo):
+    """With the controller's model the plant's (computed_torque, no friction, no clipping),
+    RK4's first stage takes the commanded acceleration instead of ABA(q, qd, u): the same
+    simulation to rounding, clipped steps included (they take the ABA call)."""
+    robot, traj = demo
+    arrays = kernels.pack(robot.model)
+    dof = robot.model.nv
+    t = np.linspace(0.0, traj.duration, 400)
+    q_d, qd_d, qdd_d = traj(t, 0), traj(t, 1), traj(t, 2)
+    q0 = q_d[0] + 1e-3              # an initial error for the loop to take out
+    for limit_scale in (1.0, 0.15):
+        args = (arrays, arrays, "computed_torque", q0, qd_d[0], q_d, qd_d, qdd_d[:-1],
+                np.diff(q_d, axis=0) / np.diff(t)[:, None], np.diff(t), np.full(dof, 400.0),
+                np.full(dof, 40.0), np.zeros(dof), np.zeros(dof), False,
+                robot.effort_limit * limit_scale)
+        full, short = kernels.simulate(*args, False), kernels.simulate(*args, True)
+        np.testing.assert_allclose(short[0], full[0], rtol=0, atol=1e-11)
+        np.testing.assert_allclose(short[1], full[1], rtol=0,
+                                   atol=1e-11 * max(1.0, float(np.abs(full[1]).max())))
+        np.testing.assert_array_equal(short[2], full[2])
+
+
 def test_torque_check_kernel_matches_pinocchio(demo):
     robot, traj = demo
     dof = robot.model.nv
