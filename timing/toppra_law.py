@@ -39,6 +39,7 @@ toppra.setup_logging("CRITICAL")
 _GRIDPOINTS = 51
 _TORQUE_GRIDPOINTS = 101
 _TORQUE_CHECK_DT = 1e-3   # s, step of the torque check along each segment
+_TORQUE_COARSE_DT = 1e-2  # s, step of the first look at a kinematic segment's torques
 _TORQUE_RETRIES = 8
 
 
@@ -193,8 +194,10 @@ def _segment(qa, qb, vlim, alim, torque: TorqueLimit | None, sd_start: float, sd
     if torque is None:
         return fastest
     friction = np.zeros(len(qa)) if torque.friction is None else torque.friction
-    if _torque_ratio(fastest, torque, friction) <= 1.0:
-        # time-optimal without the torque constraint and within it: optimal with it too
+    # time-optimal without the torque constraint and within it: optimal with it too (a
+    # segment over the limits on a coarse grid already is solved without the fine check)
+    if (_torque_ratio(fastest, torque, friction, _TORQUE_COARSE_DT) <= 1.0
+            and _torque_ratio(fastest, torque, friction) <= 1.0):
         return fastest
     from zenplan.dynamics.inverse import inverse_dynamics   # dynamics imports timing: here
 
@@ -259,10 +262,12 @@ def _solve(constraints, line, qa, qb, sd_start, sd_end, torque: bool = False) ->
                               np.maximum(np.asarray(data.sd_vec, dtype=np.float64), 0.0))
 
 
-def _torque_ratio(segment, torque: TorqueLimit, friction) -> float:
-    """max over joints and a fine time grid of |tau| / effort_limit along one segment."""
-    t = np.linspace(0.0, segment.duration,
-                    max(int(np.ceil(segment.duration / _TORQUE_CHECK_DT)) + 1, 201))
+def _torque_ratio(segment, torque: TorqueLimit, friction, dt: float = _TORQUE_CHECK_DT
+                  ) -> float:
+    """max over joints and a time grid of about dt s (fine by default, at least 201 points
+    then) of |tau| / effort_limit along one segment."""
+    least = 201 if dt <= _TORQUE_CHECK_DT else 11
+    t = np.linspace(0.0, segment.duration, max(int(np.ceil(segment.duration / dt)) + 1, least))
     from zenplan.dynamics.inverse import inverse_dynamics   # dynamics imports timing: here
 
     q, qd, qdd = segment(t, 0), segment(t, 1), segment(t, 2)
