@@ -860,15 +860,8 @@ def pair_table(floats, ints, p, joints, lo, h, n, rho, lip, cap):
                     _place(T, l_joint[l], g_local[g], gcenters[g])
                     for s in range(g_first[g], g_last[g]):
                         _place(T, l_joint[l], s_local[s], centers[s])
-            best = cap
-            for ga in range(l_gfirst[la], l_glast[la]):
-                for gb in range(l_gfirst[lb], l_glast[lb]):
-                    if _dist(gcenters[ga], gcenters[gb]) - g_radius[ga] - g_radius[gb] >= best:
-                        continue
-                    for sa in range(g_first[ga], g_last[ga]):
-                        for sb in range(g_first[gb], g_last[gb]):
-                            best = min(best, _dist(centers[sa], centers[sb]) - s_radius[sa] - s_radius[sb])
-            best -= 1e-9
+            best = _sphere_gap(la, lb, l_gfirst, l_glast, g_first, g_last, gcenters, g_radius,
+                               centers, s_radius, cap) - 1e-9
             L1, L2 = 0.0, 0.0
             for ga in range(l_gfirst[la], l_glast[la]):
                 for gb in range(l_gfirst[lb], l_glast[lb]):
@@ -884,6 +877,22 @@ def pair_table(floats, ints, p, joints, lo, h, n, rho, lip, cap):
             k = i1 * n[1] + i2
             out[k, 0], out[k, 1], out[k, 2] = best, L1, L2
     return out
+
+
+@_inlined
+def _sphere_gap(la, lb, l_gfirst, l_glast, g_first, g_last, gcenters, g_radius, centers,
+                s_radius, cap):
+    """The least gap between a sphere of link la and one of link lb (placed centres), or cap
+    when none is below it; groups farther apart than the least so far are skipped."""
+    best = cap
+    for ga in range(l_gfirst[la], l_glast[la]):
+        for gb in range(l_gfirst[lb], l_glast[lb]):
+            if _dist(gcenters[ga], gcenters[gb]) - g_radius[ga] - g_radius[gb] >= best:
+                continue
+            for sa in range(g_first[ga], g_last[ga]):
+                for sb in range(g_first[gb], g_last[gb]):
+                    best = min(best, _dist(centers[sa], centers[sb]) - s_radius[sa] - s_radius[sb])
+    return best
 
 
 @njit(cache=True)
@@ -1148,8 +1157,9 @@ def clearance_bounds(Q, floats, ints, world, pairs_out):
     included: a bound on the padded clearance; inf where skip[l, o]), pairs_out[i, p] between
     the links of checked pair p. The spheres contain their link's geometry, so the least
     gap from a sphere to the obstacle (or to a sphere of the other link) bounds the
-    geometry's; coarser spheres (link, group) stand in where they are already farther than
-    the least found (CollisionChecker.min_clearance's branch and bound)."""
+    geometry's; a group whose sphere is farther than the least found so far is skipped, and
+    a link without spheres stands in with its bounding sphere (CollisionChecker.min_clearance's
+    branch and bound)."""
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
     l_joint, l_local, l_radius, l_gfirst, l_glast = _fields(
         floats, ints, "l_joint l_local l_radius l_gfirst l_glast")
@@ -1176,10 +1186,11 @@ def clearance_bounds(Q, floats, ints, world, pairs_out):
                 if skip[l, o]:
                     world[i, l, o] = np.inf
                     continue
-                least = _obstacle_gap(lcenters[l], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
-                                      cap_r, hs_n, hs_d) - l_radius[l]
-                if l_glast[l] > l_gfirst[l]:
-                    least = np.inf
+                if l_glast[l] == l_gfirst[l]:        # no spheres: its bounding sphere
+                    world[i, l, o] = _obstacle_gap(lcenters[l], o, B, C, box_c, box_r, box_h,
+                                                   cap_a, cap_b, cap_r, hs_n, hs_d) - l_radius[l]
+                    continue
+                least = np.inf
                 for g in range(l_gfirst[l], l_glast[l]):
                     if _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
                                      cap_r, hs_n, hs_d) - g_radius[g] >= least:
@@ -1190,15 +1201,8 @@ def clearance_bounds(Q, floats, ints, world, pairs_out):
                 world[i, l, o] = least
         for p in range(P):
             la, lb = pairs[p, 0], pairs[p, 1]
-            least = _dist(lcenters[la], lcenters[lb]) - l_radius[la] - l_radius[lb]
-            if l_glast[la] > l_gfirst[la] and l_glast[lb] > l_gfirst[lb]:
-                least = np.inf
-            for ga in range(l_gfirst[la], l_glast[la]):
-                for gb in range(l_gfirst[lb], l_glast[lb]):
-                    if _dist(gcenters[ga], gcenters[gb]) - g_radius[ga] - g_radius[gb] >= least:
-                        continue
-                    for sa in range(g_first[ga], g_last[ga]):
-                        for sb in range(g_first[gb], g_last[gb]):
-                            least = min(least, _dist(centers[sa], centers[sb]) - s_radius[sa]
-                                        - s_radius[sb])
-            pairs_out[i, p] = least
+            if l_glast[la] == l_gfirst[la] or l_glast[lb] == l_gfirst[lb]:
+                pairs_out[i, p] = _dist(lcenters[la], lcenters[lb]) - l_radius[la] - l_radius[lb]
+            else:
+                pairs_out[i, p] = _sphere_gap(la, lb, l_gfirst, l_glast, g_first, g_last, gcenters,
+                                              g_radius, centers, s_radius, np.inf)
