@@ -20,6 +20,7 @@ from test_dynamics_closed_form import gravity as closed_form_gravity
 from test_dynamics_closed_form import mass_matrix as closed_form_mass_matrix
 from test_dynamics_tracking import DEMO_PATHS
 
+from zenplan import compiling
 from zenplan.dynamics import (
     Friction,
     TrackingOptions,
@@ -33,6 +34,15 @@ from zenplan.dynamics import (
 from zenplan.timing import TimingOptions, time_parameterize
 from zenplan.timing.trajectory import Trajectory
 from zenplan.worlds import load_world
+
+
+@pytest.fixture(autouse=True)
+def _kernels_compiled():
+    """On a first use (empty numba cache) the first kernel call starts a background
+    compiler, and `kernels.pack` returns None until it has the dynamics kernels ready
+    (zenplan.compiling): these tests are about the kernels themselves, so each waits."""
+    compiling.wait("dynamics")
+
 
 RTOL = 1e-9     # relative to the largest entry of the pinocchio result
 STATES = 40
