@@ -174,15 +174,12 @@ class CollisionChecker:
     def warm_up_proofs(self) -> None:
         """Run the kernels of the proofs behind the sphere layer once (separating planes,
         fast.separated; the exact layer's motion bound, fast.link_motion; the convex pieces'
-        kernels of collision/pieces.py, on empty stretches [1, 1] of an edge; the spheres'
-        clearance bounds), so that numba compiles them or loads them from its cache."""
+        kernels of collision/pieces.py, on empty stretches [1, 1] of an edge), so that numba
+        compiles them or loads them from its cache."""
         q = np.ascontiguousarray((self.robot.lower + self.robot.upper) / 2)
         qb = q.copy()
         qb[0] += 1e-3
         fast.separated(self._one_state, self._one_flags, *self._args)
-        fast.clearance_bounds(self._one_state, *self._args,
-                              np.empty((1, len(self.bodies), len(self._sphere_order))),
-                              np.empty((1, len(self.checked_pairs))))
         fast.link_motion(q, np.abs(qb - q), *self._chain, *self._links[:3], self._carried, 1.0)
         self._place(q)
         if self.bodies:
@@ -196,6 +193,12 @@ class CollisionChecker:
             if len(geometries):
                 pose = self._geometry_poses[geometries[0]]
                 self._convex.bound(geometries[0], pose, geometries[0], pose)
+
+    def warm_up_clearance(self) -> None:
+        """Run the spheres' clearance bounds once (fast.clearance_bounds, min_clearance's),
+        so that numba compiles them or loads them from its cache: the background compiler's
+        last part ("clearance", zenplan.compiling), as no planning waits for it."""
+        self._sphere_bounds(self._one_state)
 
     # -- exact layer ------------------------------------------------------------------
 
@@ -961,11 +964,14 @@ class CollisionChecker:
         first = np.array([a for _, a, _ in pair_geoms], dtype=np.int64)
         second = np.array([b for _, _, b in pair_geoms], dtype=np.int64)
         # the spheres' bounds per body and obstacle, and per checked pair, for every state at
-        # once: a state whose bounds all exceed the best found is never placed
+        # once: a state whose bounds all exceed the best found is never placed. While a first
+        # use's background compiler is still on them, no such bounds (the same answer)
         n, bodies, obstacles = len(states), len(self.bodies), len(self.world.obstacles)
-        sphere_world = np.empty((n, bodies, len(self._sphere_order)))
-        sphere_pairs = np.empty((n, len(self.checked_pairs)))
-        fast.clearance_bounds(states, *self._args, sphere_world, sphere_pairs)
+        if compiling.ready("clearance"):
+            sphere_world, sphere_pairs = self._sphere_bounds(states)
+        else:
+            sphere_world = np.full((n, bodies, len(self._sphere_order)), -np.inf)
+            sphere_pairs = np.full((n, len(self.checked_pairs)), -np.inf)
         by_obstacle = np.full((n, bodies, obstacles), np.inf)
         by_obstacle[:, :, self._sphere_order] = sphere_world
         geom_body = np.array(self._geom_body, dtype=np.int64)
@@ -1008,6 +1014,14 @@ class CollisionChecker:
                 if d < best.distance:
                     best, where = Clearance(float(d), *names), s
         return best, where
+
+    def _sphere_bounds(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """fast.clearance_bounds at the states (N, dof): (N, bodies, sphere-layer obstacles)
+        and (N, checked pairs) lower bounds (m) from the spheres."""
+        world = np.empty((len(states), len(self.bodies), len(self._sphere_order)))
+        pairs = np.empty((len(states), len(self.checked_pairs)))
+        fast.clearance_bounds(np.ascontiguousarray(states, dtype=float), *self._args, world, pairs)
+        return world, pairs
 
     def _hull_world(self, k: int, o: int) -> float:
         """Lower bound (m, padding subtracted) on the clearance of placed geometry k to

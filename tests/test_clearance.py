@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from zenplan import compiling
 from zenplan.collision import CollisionChecker
 from zenplan.worlds import load_world
 
@@ -147,7 +148,7 @@ def _world(name: str):
     pytest.param("robot:kinova_j2s6s200/cage", marks=pytest.mark.skipif(
         missing_robots_extra() is not None,
         reason="the test robots' meshes need the optional extra (pip install 'zenplan[robots]')"))])
-def test_branch_and_bound_clearance_is_the_exhaustive_minimum(world_name):
+def test_branch_and_bound_clearance_is_the_exhaustive_minimum(world_name, monkeypatch):
     """min_clearance over many states equals the exhaustive minimum of exact FCL distances
     over every state, obstacle and link pair (bounds only decide what is skipped: bounding
     spheres, the sphere layer's spheres, hulls, convex pieces)."""
@@ -166,3 +167,6 @@ def test_branch_and_bound_clearance_is_the_exhaustive_minimum(world_name):
     assert truth[where] == pytest.approx(min(truth), abs=1e-6)
     for q, d in zip(states[:4], truth):
         assert checker.clearance(q).distance == pytest.approx(d, abs=1e-6)
+    # while a first use's background compiler is on the spheres' bounds: the same answer
+    monkeypatch.setattr(compiling, "ready", lambda part: part != "clearance")
+    assert checker.min_clearance(np.array(states)) == (best, where)

@@ -12,7 +12,9 @@ compiles the rest:
   convex pieces: CollisionChecker.warm_up_proofs); the checker waits for them (`wait`)
   after compiling the sphere kernels itself, then loads them from the cache;
 - "dynamics": the rigid-body kernels (dynamics/kernels.py); until they are ready
-  (`ready`), this process takes the pinocchio code paths, which give the same results.
+  (`ready`), this process takes the pinocchio code paths, which give the same results;
+- "clearance": the spheres' clearance bounds (fast.clearance_bounds); until they are ready,
+  CollisionChecker.min_clearance's branch and bound goes without them (the same answer).
 
 The background process builds a small built-in world to get arguments of the kernels' one
 signature each (every world's arrays have the same types) and reports each part on its
@@ -30,7 +32,7 @@ import subprocess
 import sys
 import time
 
-BACKGROUND = ("collision", "dynamics")
+BACKGROUND = ("collision", "dynamics", "clearance")
 """The parts the background process compiles, in this order."""
 _KERNEL_MODULES = ("zenplan.collision.", "zenplan.dynamics.kernels")
 _NOTICE = ("zenplan: compiling the numba kernels (first use on this machine or after an "
@@ -145,6 +147,10 @@ def _compile_part(part: str) -> None:
         from zenplan.collision.checker import CollisionChecker
 
         CollisionChecker(world, warm=False).warm_up_proofs()
+    elif part == "clearance":
+        from zenplan.collision.checker import CollisionChecker
+
+        CollisionChecker(world, warm=False).warm_up_clearance()
     elif part == "dynamics":
         from zenplan.dynamics import kernels
 
