@@ -882,8 +882,7 @@ class CollisionChecker:
     def _piece_clearances(self, pairs) -> dict:
         """{pair index: lower bound (m) on its distance} from the convex pieces of its
         geometries (collision/pieces.py), at the poses `_place` last computed."""
-        poses = self._geometry_poses
-        return {p: min(self._convex.bound(a, poses[a], b, poses[b]) - MARGIN
+        return {p: min(self._pieces_pair(a, b)
                        for a in self._body_objects[self.checked_pairs[p][0]]
                        for b in self._body_objects[self.checked_pairs[p][1]])
                 for p in pairs}
@@ -999,13 +998,13 @@ class CollisionChecker:
                     break
                 if kind == 0:
                     if b not in self._flat and (self._hull_world(a, b) >= best.distance
-                                                or self._pieces_world(a, b) >= best.distance):
+                                                or _rules_out(self._pieces_world(a, b), best)):
                         continue
                     d = self._world_clearance(q, a, b)
                     names = (self.bodies[self._geom_body[a]].name, self._obstacle_names[b])
                 else:
                     if (hulls.pair_distance(a, b) >= best.distance
-                            or self._pieces_pair(a, b) >= best.distance):
+                            or _rules_out(self._pieces_pair(a, b), best)):
                         continue
                     self._place(q, [self._geom_body[a], self._geom_body[b]])
                     d = _signed_distance(self._objects[a], self._objects[b])
@@ -1031,20 +1030,17 @@ class CollisionChecker:
         return hulls._pair(hulls._geometry[k], hulls._pose[k], geometry, pose) - leftover - MARGIN
 
     def _pieces_world(self, k: int, o: int) -> float:
-        """Lower bound (m, padding subtracted) on the clearance of placed geometry k to
-        bounded obstacle o from their convex pieces; -inf where they may touch (no bound on
-        a penetration depth)."""
+        """Lower bound (m, padding subtracted; <= 0 where they may touch) on the clearance of
+        placed geometry k to bounded obstacle o, from their convex pieces."""
         pieces, piece_of = self._obstacle_pieces
-        bound = self._convex.bound(k, self._geometry_poses[k], int(piece_of[o]),
-                                   self.world.obstacles[o].pose, other=pieces) - MARGIN
-        return bound if bound > 0.0 else -np.inf
+        return self._convex.bound(k, self._geometry_poses[k], int(piece_of[o]),
+                                  self.world.obstacles[o].pose, other=pieces) - MARGIN
 
     def _pieces_pair(self, a: int, b: int) -> float:
-        """Lower bound (m) on the distance of placed geometries a and b from their convex
-        pieces; -inf where they may touch."""
+        """Lower bound (m; <= 0 where they may touch) on the distance of placed geometries a
+        and b, from their convex pieces (collision/pieces.py)."""
         poses = self._geometry_poses
-        bound = self._convex.bound(a, poses[a], b, poses[b]) - MARGIN
-        return bound if bound > 0.0 else -np.inf
+        return self._convex.bound(a, poses[a], b, poses[b]) - MARGIN
 
     def _world_clearance(self, q: np.ndarray, k: int, o: int) -> float:
         """Exact clearance (m, padding subtracted) of robot geometry k to obstacle o at q."""
@@ -1053,6 +1049,12 @@ class CollisionChecker:
             return self._distance(k, o) - (self.padding if plane else 0.0)
         self._place(q, [self._geom_body[k]])
         return _signed_distance(self._objects[k], self._unpadded_obstacles[o]) - self.padding
+
+
+def _rules_out(bound: float, best: Clearance) -> bool:
+    """Whether a lower bound on a distance shows it is no smaller than best's: a bound of 0
+    or less bounds no penetration depth (the negative clearance of shapes that touch)."""
+    return bound > 0.0 and bound >= best.distance
 
 
 def _positive(bounds: np.ndarray) -> np.ndarray:

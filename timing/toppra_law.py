@@ -196,7 +196,7 @@ def _segment(qa, qb, vlim, alim, torque: TorqueLimit | None, sd_start: float, sd
     friction = np.zeros(len(qa)) if torque.friction is None else torque.friction
     # time-optimal without the torque constraint and within it: optimal with it too (a
     # segment over the limits on a coarse grid already is solved without the fine check)
-    if (_torque_ratio(fastest, torque, friction, _TORQUE_COARSE_DT) <= 1.0
+    if (_torque_ratio(fastest, torque, friction, _TORQUE_COARSE_DT, least=11) <= 1.0
             and _torque_ratio(fastest, torque, friction) <= 1.0):
         return fastest
     from zenplan.dynamics.inverse import inverse_dynamics   # dynamics imports timing: here
@@ -262,11 +262,10 @@ def _solve(constraints, line, qa, qb, sd_start, sd_end, torque: bool = False) ->
                               np.maximum(np.asarray(data.sd_vec, dtype=np.float64), 0.0))
 
 
-def _torque_ratio(segment, torque: TorqueLimit, friction, dt: float = _TORQUE_CHECK_DT
-                  ) -> float:
-    """max over joints and a time grid of about dt s (fine by default, at least 201 points
-    then) of |tau| / effort_limit along one segment."""
-    least = 201 if dt <= _TORQUE_CHECK_DT else 11
+def _torque_ratio(segment, torque: TorqueLimit, friction, dt: float = _TORQUE_CHECK_DT,
+                  least: int = 201) -> float:
+    """max over joints and a time grid of steps of about dt s, `least` points at least, of
+    |tau| / effort_limit along one segment."""
     t = np.linspace(0.0, segment.duration, max(int(np.ceil(segment.duration / dt)) + 1, least))
     from zenplan.dynamics.inverse import inverse_dynamics   # dynamics imports timing: here
 
