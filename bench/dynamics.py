@@ -7,7 +7,7 @@
 Each problem is planned once (`zenplan.plan`, default options) and its path timed as the
 pipeline times it (TOPP-RA, timing defaults). Then, on that trajectory, with the robot's
 model and effort limits and default tracking options:
-  tracking:  simulate_tracking (computed torque, RK4 at 1 ms);
+  tracking:  simulate_tracking (computed torque, RK3 at 1 ms);
   torque:    check_torque at the trajectory's samples (100 Hz);
   torque 1k: check_torque on the law resampled at 1 kHz (the verification rate; the
              resampling itself is not timed).

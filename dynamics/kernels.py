@@ -11,7 +11,7 @@ The model of a pinocchio `Model` is packed once into plain arrays (`pack`, a
                     qdd), by the articulated-body algorithm (Featherstone, table 7.1): `aba`;
   mass matrix       M(q) by the composite-rigid-body algorithm (Featherstone, table 6.2):
                     `mass_matrix`;
-  tracking          the whole closed-loop RK4 simulation of `dynamics.tracking` in one call:
+  tracking          the whole closed-loop simulation of `dynamics.tracking` in one call:
                     `simulate`.
 
 Spatial vectors follow pinocchio's layout and its local convention: a motion is
@@ -55,6 +55,8 @@ _UNALIGNED = {"JointModelRevoluteUnaligned": REVOLUTE,
 CONTROLLER_CODE = {name: code for code, name in enumerate(CONTROLLERS)}
 """Controller name (options.CONTROLLERS) -> the code `simulate` takes."""
 COMPUTED_TORQUE = CONTROLLER_CODE["computed_torque"]
+RK_STAGES = {"rk3": 3, "rk4": 4}
+"""Integrator name (options.INTEGRATORS) -> its number of stages, the code `simulate` takes."""
 PD_PLUS = CONTROLLER_CODE["pd_plus"]
 NO_CONTROL = CONTROLLER_CODE["none"]
 compiling.listen()
@@ -226,8 +228,8 @@ def gravity(arrays: RigidBodyArrays, q) -> np.ndarray:
 
 def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controller: str,
              q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd, viscous, coulomb,
-             has_friction: bool, effort_limit, same_model: bool = False
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+             has_friction: bool, effort_limit, same_model: bool = False,
+             integrator: str = "rk3") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The closed-loop simulation of `dynamics.tracking.simulate_tracking`, in one call.
 
     plant: the true model; controller_model: the controller's (mass mismatch); controller:
@@ -240,15 +242,17 @@ def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controll
     friction, used only when has_friction. effort_limit: (dof,) N m, torques are clipped to it.
     same_model: the controller's model is the plant's (no mass mismatch): with
     computed_torque, no friction and no clipping, the plant's acceleration at the start of a
-    step is then the commanded one, ABA(q, qd, RNEA(q, qd, a)) = a, and RK4's first stage
-    takes it without an ABA call (the same result to rounding, a quarter of the plant's work).
-    Returns q: (K+1, dof) rad at the instants, tau: (K, dof) N m applied over each step,
+    step is then the commanded one, ABA(q, qd, RNEA(q, qd, a)) = a, and the first stage
+    takes it without an ABA call (the same result to rounding, one ABA call fewer a step).
+    integrator: a name of options.INTEGRATORS, "rk3" (Ralston's third-order Runge-Kutta,
+    three stages) or "rk4" (classical, four stages). Returns q: (K+1, dof) rad at the instants, tau: (K, dof) N m applied over each step,
     saturated: (K,) bool, some commanded torque exceeded its limit at that step.
     """
     return _simulate(plant.as_tuple(), controller_model.as_tuple(), CONTROLLER_CODE[controller],
                      _state(q0), _state(qd0), _state(q_ref), _state(qd_ref), _state(a_ref),
                      _state(v_ref), _state(steps), _state(kp), _state(kd), _state(viscous),
-                     _state(coulomb), bool(has_friction), _state(effort_limit), bool(same_model))
+                     _state(coulomb), bool(has_friction), _state(effort_limit), bool(same_model),
+                     RK_STAGES[integrator])
 
 
 # ----------------------------------------------------------------------------- kernels
@@ -627,9 +631,10 @@ def _sign(x):
 
 @njit(cache=True, nogil=True)
 def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd,
-              viscous, coulomb, has_friction, limit, same_model):
+              viscous, coulomb, has_friction, limit, same_model, stages):
     """See `simulate`. Per step k: the controller's torque from the state at t_k, clipped
-    and held; classical RK4 on (q, qd)' = (qd, ABA(q, qd, u - Fv qd - Fs sgn(qd)))."""
+    and held; one step of RK4 (stages 4) or Ralston's RK3 (stages 3) on
+    (q, qd)' = (qd, ABA(q, qd, u - Fv qd - Fs sgn(qd)))."""
     # the first stage's acceleration is the commanded one (see `simulate`)
     inverse_of_plant = same_model and controller == COMPUTED_TORQUE and not has_friction
     dof = q0.size
@@ -675,8 +680,9 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
                 tau[k, j] = u[j]
             commanded = inverse_of_plant and not saturated[k]
         half = 0.5 * h
-        for stage in range(4):
-            # stage states: (qk, vk), (qk + h/2 vk, v2), (qk + h/2 v2, v3), (qk + h v3, v4)
+        for stage in range(stages):
+            # RK4's stage states: (qk, vk), (qk + h/2 vk, v2), (qk + h/2 v2, v3),
+            # (qk + h v3, v4); Ralston's RK3's: (qk, vk), (qk + h/2 vk, v2), (qk + 3h/4 v2, v3)
             if stage == 0:
                 for j in range(dof):
                     qs[j] = qk[j]
@@ -687,9 +693,10 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
                     qs[j] = qk[j] + half * vk[j]
                 vs, out = v2, a2
             elif stage == 2:
+                third = 0.75 * h if stages == 3 else half
                 for j in range(dof):
-                    v3[j] = vk[j] + half * a2[j]
-                    qs[j] = qk[j] + half * v2[j]
+                    v3[j] = vk[j] + third * a2[j]
+                    qs[j] = qk[j] + third * v2[j]
                 vs, out = v3, a3
             else:
                 for j in range(dof):
@@ -708,8 +715,14 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
                     applied[j] = u[j]
             _aba_into(plant, qs, vs, applied, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7],
                       s[8], s[9], s[10], out)
-        sixth = h / 6.0
-        for j in range(dof):
-            q[k + 1, j] = qk[j] + sixth * (vk[j] + 2.0 * (v2[j] + v3[j]) + v4[j])
-            v[k + 1, j] = vk[j] + sixth * (a1[j] + 2.0 * (a2[j] + a3[j]) + a4[j])
+        if stages == 3:
+            ninth = h / 9.0
+            for j in range(dof):
+                q[k + 1, j] = qk[j] + ninth * (2.0 * vk[j] + 3.0 * v2[j] + 4.0 * v3[j])
+                v[k + 1, j] = vk[j] + ninth * (2.0 * a1[j] + 3.0 * a2[j] + 4.0 * a3[j])
+        else:
+            sixth = h / 6.0
+            for j in range(dof):
+                q[k + 1, j] = qk[j] + sixth * (vk[j] + 2.0 * (v2[j] + v3[j]) + v4[j])
+                v[k + 1, j] = vk[j] + sixth * (a1[j] + 2.0 * (a2[j] + a3[j]) + a4[j])
     return q, tau, saturated

@@ -3,7 +3,7 @@
 The plant is the rigid-body model with joint friction,
 M(q) qdd + C(q, qd) qd + g(q) + Fv qd + Fs sgn(qd) = u (notes 002, eq. 4.26 with B = Fv,
 plus the Coulomb term of notes 000), integrated forward with the articulated-body algorithm
-(ABA) by fixed-step RK4. The controller (notes 002, ch. 4.2) runs at the same step, its
+(ABA) by a fixed-step Runge-Kutta method (Ralston's RK3, or the classical RK4). The controller (notes 002, ch. 4.2) runs at the same step, its
 torque held constant over each step (zero-order hold) and clipped at the effort limits. The
 controller may use a mismatched model (`TrackingOptions.mass_scale`); the plant always has
 the true one. The whole loop runs in one numba call (`dynamics.kernels.simulate`); a model
@@ -43,7 +43,7 @@ class TrackingReport:
     error: (K+1, dof) rad, q_d(t) - q.
     tau: (K, dof) N m, torque applied over step k (after clipping).
     max_joint_error: (dof,) rad, max over instants of |e| per joint.
-    controller, mass_scale, settle_time (s): the options simulated.
+    controller, mass_scale, settle_time (s), integrator: the options simulated.
     """
 
     rms_error: float
@@ -58,17 +58,18 @@ class TrackingReport:
     controller: str = "computed_torque"
     mass_scale: float = 1.0
     settle_time: float = 0.0
+    integrator: str = "rk3"
 
     def as_dict(self) -> dict:
         """JSON-ready: rms_error, max_error, final_error (rad), saturated_fraction,
-        max_joint_error (list, rad), controller, mass_scale, settle_time (s)."""
+        max_joint_error (list, rad), controller, mass_scale, settle_time (s), integrator."""
         return {"rms_error": float(self.rms_error), "max_error": float(self.max_error),
                 "final_error": float(self.final_error),
                 "saturated_fraction": float(self.saturated_fraction),
                 "max_joint_error": (None if self.max_joint_error is None else
                                     [float(e) for e in self.max_joint_error]),
                 "controller": self.controller, "mass_scale": float(self.mass_scale),
-                "settle_time": float(self.settle_time)}
+                "settle_time": float(self.settle_time), "integrator": self.integrator}
 
 
 def _control_times(duration: float, dt: float, settle_time: float = 0.0) -> np.ndarray:
@@ -160,8 +161,9 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
 
     The state starts at (traj.q[0], traj.qd[0]) and is advanced over traj.duration +
     options.settle_time in steps of options.dt s (the step before duration shortened to land
-    on it) by classical RK4 on (q, qd)' = (qd, ABA(q, qd, u - Fv qd - Fs sgn(qd))), u held
-    constant over the step (zero-order hold). With e = q_d - q at the start of step k,
+    on it) by a fixed-step Runge-Kutta method (options.integrator: Ralston's third-order
+    rk3 by default, or the classical rk4) on (q, qd)' = (qd, ABA(q, qd, u - Fv qd -
+    Fs sgn(qd))), u held constant over the step (zero-order hold). With e = q_d - q at the start of step k,
     a_d the mean desired acceleration over the step, and hats for the controller's model
     (masses and inertias times options.mass_scale):
       computed_torque: u = M^(q) (a_d + kp e + kd e') + c^(q, qd) + g^(q) + Fv v_d + Fs sgn(v_d)
@@ -207,11 +209,12 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     if packed:
         q, tau, saturated = kernels.simulate(
             plant_arrays, ctrl_arrays, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d,
-            np.diff(times), kp, kd, viscous, coulomb, has_friction, lim, ctrl is model)
+            np.diff(times), kp, kd, viscous, coulomb, has_friction, lim, ctrl is model,
+            options.integrator)
     else:
         q, tau, saturated = _simulate_with_pinocchio(
             model, ctrl, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d, np.diff(times), kp,
-            kd, viscous, coulomb, has_friction, lim)
+            kd, viscous, coulomb, has_friction, lim, options.integrator)
 
     error = q_d - q
     abs_err = np.abs(error)
@@ -222,12 +225,12 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
         saturated_fraction=float(saturated.mean()) if steps else 0.0,
         t=times, q=q, error=error, tau=tau, max_joint_error=abs_err.max(axis=0),
         controller=controller, mass_scale=float(options.mass_scale),
-        settle_time=float(options.settle_time))
+        settle_time=float(options.settle_time), integrator=options.integrator)
 
 
 def _simulate_with_pinocchio(model: pin.Model, ctrl: pin.Model, controller: str, q0, qd0, q_d,
                              qd_d, a_d, v_d, hs, kp, kd, viscous, coulomb,
-                             has_friction: bool, lim):
+                             has_friction: bool, lim, integrator: str = "rk3"):
     """`dynamics.kernels.simulate` (same arguments, same results) in Python over pinocchio:
     the path for models `kernels.pack` cannot pack. model: the plant, ctrl: the controller's
     model. Two pinocchio Data (plant, controller) are created and reused for every step."""
@@ -273,6 +276,12 @@ def _simulate_with_pinocchio(model: pin.Model, ctrl: pin.Model, controller: str,
         a1 = accel(qk, vk, u) if commanded is None else commanded
         v2 = vk + hh * a1
         a2 = accel(qk + hh * vk, v2, u)
+        if integrator == "rk3":
+            v3 = vk + 0.75 * h * a2
+            a3 = accel(qk + 0.75 * h * v2, v3, u)
+            q[k + 1] = qk + (h / 9.0) * (2.0 * vk + 3.0 * v2 + 4.0 * v3)
+            v[k + 1] = vk + (h / 9.0) * (2.0 * a1 + 3.0 * a2 + 4.0 * a3)
+            continue
         v3 = vk + hh * a2
         a3 = accel(qk + hh * v2, v3, u)
         v4 = vk + h * a3

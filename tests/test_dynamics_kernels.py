@@ -233,16 +233,17 @@ def both_paths(function, *args, **kwargs):
     return fast, slow
 
 
-@pytest.mark.parametrize("controller, mass_scale, with_friction, limit_scale", [
-    ("computed_torque", 1.0, False, 1.0),
-    ("computed_torque", 0.8, True, 1.0),
-    ("computed_torque", 1.0, True, 0.15),          # clipped at the effort limits
-    ("pd_plus", 1.0, True, 1.0),
-    ("pd_plus", 1.2, False, 0.3),
-    ("none", 1.0, True, 1.0),
+@pytest.mark.parametrize("controller, mass_scale, with_friction, limit_scale, integrator", [
+    ("computed_torque", 1.0, False, 1.0, "rk3"),
+    ("computed_torque", 1.0, False, 1.0, "rk4"),
+    ("computed_torque", 0.8, True, 1.0, "rk3"),
+    ("computed_torque", 1.0, True, 0.15, "rk3"),          # clipped at the effort limits
+    ("pd_plus", 1.0, True, 1.0, "rk4"),
+    ("pd_plus", 1.2, False, 0.3, "rk3"),
+    ("none", 1.0, True, 1.0, "rk3"),
 ])
 def test_tracking_kernel_matches_the_pinocchio_loop(demo, controller, mass_scale,
-                                                    with_friction, limit_scale):
+                                                    with_friction, limit_scale, integrator):
     """The same trajectories to 1e-9 rad. (The cases are chosen well conditioned: with
     limit_scale 0.15, pd_plus and mass_scale 1.2 the arm7_table loop itself turns a 1e-15 rad
     change of its start into 1e-5 rad at t = 1 s, either way.)"""
@@ -250,7 +251,8 @@ def test_tracking_kernel_matches_the_pinocchio_loop(demo, controller, mass_scale
     dof = robot.model.nv
     friction = (Friction(viscous=np.linspace(0.2, 1.0, dof), coulomb=np.linspace(0.5, 0.1, dof))
                 if with_friction else None)
-    options = TrackingOptions(controller=controller, mass_scale=mass_scale, settle_time=0.2)
+    options = TrackingOptions(controller=controller, mass_scale=mass_scale, settle_time=0.2,
+                              integrator=integrator)
     fast, slow = both_paths(simulate_tracking, robot.model, robot.effort_limit * limit_scale,
                             traj, options, friction=friction)
     np.testing.assert_array_equal(fast.t, slow.t)
@@ -266,20 +268,21 @@ def test_tracking_kernel_matches_the_pinocchio_loop(demo, controller, mass_scale
 
 def test_the_first_stage_shortcut_of_an_exact_computed_torque_loop_changes_nothing(demo):
     """With the controller's model the plant's (computed_torque, no friction, no clipping),
-    RK4's first stage takes the commanded acceleration instead of ABA(q, qd, u): the same
-    simulation to rounding, clipped steps included (they take the ABA call)."""
+    the first stage takes the commanded acceleration instead of ABA(q, qd, u): the same
+    simulation to rounding, with either integrator, clipped steps included (they take the
+    ABA call)."""
     robot, traj = demo
     arrays = kernels.pack(robot.model)
     dof = robot.model.nv
     t = np.linspace(0.0, traj.duration, 400)
     q_d, qd_d, qdd_d = traj(t, 0), traj(t, 1), traj(t, 2)
     q0 = q_d[0] + 1e-3              # an initial error for the loop to take out
-    for limit_scale in (1.0, 0.15):
+    for limit_scale, integrator in ((1.0, "rk3"), (0.15, "rk3"), (1.0, "rk4")):
         args = (arrays, arrays, "computed_torque", q0, qd_d[0], q_d, qd_d, qdd_d[:-1],
                 np.diff(q_d, axis=0) / np.diff(t)[:, None], np.diff(t), np.full(dof, 400.0),
                 np.full(dof, 40.0), np.zeros(dof), np.zeros(dof), False,
                 robot.effort_limit * limit_scale)
-        full, short = kernels.simulate(*args, False), kernels.simulate(*args, True)
+        full, short = (kernels.simulate(*args, same, integrator) for same in (False, True))
         np.testing.assert_allclose(short[0], full[0], rtol=0, atol=1e-11)
         np.testing.assert_allclose(short[1], full[1], rtol=0,
                                    atol=1e-11 * max(1.0, float(np.abs(full[1]).max())))

@@ -115,6 +115,34 @@ def test_computed_torque_compensates_plant_friction():
     assert not np.allclose(free.q, rubbing.q)      # the plant does feel the friction
 
 
+def test_the_integrators_converge_at_their_order():
+    """The free 2R arm (controller none: u = 0 at any rate) against rk4 at 0.1 ms: halving
+    the step divides rk3's error by about 2^3 and rk4's by about 2^4."""
+    robot = load_world("planar2r_wall").robot
+    traj = time_parameterize(np.array(DEMO_PATHS["planar2r_wall"]), robot.velocity_limit,
+                             robot.acceleration_limit, TimingOptions())
+
+    def end(integrator, dt):
+        options = TrackingOptions(controller="none", integrator=integrator, dt=dt)
+        return simulate_tracking(robot.model, robot.effort_limit, traj, options).q[-1]
+
+    truth = end("rk4", 1e-4)
+    for integrator, order in (("rk3", 3), ("rk4", 4)):
+        coarse, fine = (np.abs(end(integrator, dt) - truth).max() for dt in (2e-3, 1e-3))
+        assert 2 ** (order - 0.5) < coarse / fine < 2 ** (order + 0.5), integrator
+
+
+def test_rk3_tracks_like_rk4(demo):
+    """Under control (the default computed torque) the default rk3 follows rk4's simulation
+    to 1e-7 rad, far below the tracking error it reports."""
+    name, robot, traj, rk3 = demo
+    rk4 = simulate_tracking(robot.model, robot.effort_limit, traj,
+                            TrackingOptions(integrator="rk4"))
+    assert rk3.integrator == "rk3" and rk4.as_dict()["integrator"] == "rk4"
+    np.testing.assert_allclose(rk3.q, rk4.q, rtol=0, atol=1e-7)
+    assert rk3.max_error == pytest.approx(rk4.max_error, rel=1e-3), name
+
+
 def test_tracking_options():
     opts = TrackingOptions()
     assert opts.mass_scale == 1.0 and opts.settle_time == 0.0
@@ -123,3 +151,5 @@ def test_tracking_options():
         TrackingOptions(mass_scale=0.0)
     with pytest.raises(InvalidRequest, match="settle_time"):
         TrackingOptions(settle_time=-1.0)
+    with pytest.raises(InvalidRequest, match="integrator"):
+        TrackingOptions(integrator="euler")

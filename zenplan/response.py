@@ -189,6 +189,7 @@ def response_schema() -> dict:
             "rms_error": _NUMBER, "max_error": _NUMBER, "final_error": _NUMBER,
             "saturated_fraction": _NUMBER, "max_joint_error": _PER_JOINT_OR_NULL,
             "controller": {"type": "string"}, "mass_scale": _NUMBER, "settle_time": _NUMBER,
+            "integrator": {"type": "string", "description": "tracking.integrator"},
             "error_trace": _object({"t": _array(_NUMBER), "max_abs_error": _array(_NUMBER)})},
             required=("rms_error", "max_error", "final_error", "saturated_fraction"),
             description="rad; the simulated controller tracking the trajectory"),
