@@ -493,6 +493,55 @@ def test_straight_segment_constraints_solve_as_toppras_own():
     assert solved >= 3
 
 
+def test_kinematic_segments_in_closed_form_are_toppras_solution():
+    """A straight segment under velocity and acceleration limits alone is solved in closed
+    form (`_reachable_speeds`): the path speeds toppra computes for its own joint velocity
+    and acceleration constraints on the same grid, to its solver's slack (1e-8 a grid point,
+    adding up along an acceleration), at rest or moving at either end, within the limits;
+    an uncontrollable end is left to toppra, which refuses it."""
+    import toppra
+    import toppra.algorithm
+    import toppra.constraint
+
+    from zenplan.timing import toppra_law
+    from zenplan.timing.toppra_law import StraightSegment
+
+    rng = np.random.default_rng(5)
+    grid = np.linspace(0.0, 1.0, toppra_law._GRIDPOINTS)
+    compared = refused = 0
+    for k in range(40):
+        qa = rng.uniform(-1, 1, 7)
+        qb = qa + rng.uniform(-1, 1, 7) * rng.choice([1e-3, 0.1, 1.0])
+        if k % 5 == 0:
+            qb[k % 7] = qa[k % 7]                            # a joint that does not move
+        vel, acc = VEL7 * rng.uniform(0.3, 2.0, 7), ACC7 * rng.uniform(0.3, 2.0, 7)
+        tau, line, kinematic = toppra_law._scaled_line(qa, qb, vel, acc)
+        ends = (0.0, 0.0) if k % 2 else tuple(rng.uniform(0.0, 1.5, 2))
+        theirs = [toppra.constraint.JointVelocityConstraint(np.column_stack([-vel, vel]) * tau),
+                  toppra.constraint.JointAccelerationConstraint(
+                      np.column_stack([-acc, acc]) * tau ** 2)]
+        path = toppra.SplineInterpolator([0.0, 1.0], np.vstack([qa, qb]), bc_type="natural")
+        instance = toppra.algorithm.TOPPRA(theirs, path, gridpoints=grid)
+        instance.compute_parameterization(*ends)
+        expected = instance.problem_data.sd_vec
+        ours = toppra_law._reachable_speeds(kinematic[0].xmax, kinematic[0].umax, *ends,
+                                            len(grid))
+        if expected is None:
+            assert ours is None
+            refused += 1
+            continue
+        if ours is None:          # within the margin of a limit: toppra's own solve answers
+            continue
+        compared += 1
+        np.testing.assert_allclose(ours ** 2, expected ** 2, rtol=0,
+                                   atol=1e-8 * len(grid) * max(1.0, float(np.max(ours ** 2))))
+        durations = [StraightSegment.of(qa, qb, grid, sd).duration for sd in (ours, expected)]
+        assert durations[0] == pytest.approx(durations[1], rel=1e-6)
+        assert np.all(ours ** 2 <= kinematic[0].xmax)
+        assert np.all(np.abs(np.diff(ours ** 2)) * (len(grid) - 1) / 2 <= kinematic[0].umax)
+    assert compared >= 25 and refused >= 1
+
+
 def test_toppra_is_imported_without_matplotlib_or_scipy_interpolate_and_its_splines_work():
     """toppra binds scipy.interpolate's classes at import; zenplan's import defers them
     (0.25 s of every process) and they still work once called: a SplineInterpolator through

@@ -58,13 +58,13 @@ class StraightLimits(LinearConstraint):
         super().__init__()
         moving = np.abs(d) > 0
         self.dof = len(d)
-        self._xmax = float(np.min(v[moving] / np.abs(d[moving])) ** 2)
-        self._umax = float(np.min(a[moving] / np.abs(d[moving])))
+        self.xmax = float(np.min(v[moving] / np.abs(d[moving])) ** 2)
+        self.umax = float(np.min(a[moving] / np.abs(d[moving])))
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
         n = len(gridpoints)
-        return (None, None, None, None, None, np.tile([-self._umax, self._umax], (n, 1)),
-                np.tile([0.0, self._xmax], (n, 1)))
+        return (None, None, None, None, None, np.tile([-self.umax, self.umax], (n, 1)),
+                np.tile([0.0, self.xmax], (n, 1)))
 
 
 class StraightTorque(LinearConstraint):

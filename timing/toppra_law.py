@@ -13,6 +13,9 @@ are checked at a fine time step and the segment is recomputed with tightened eff
 until they hold there. A segment whose kinematic time-optimal motion meets the effort
 limits at that step keeps it (optimal under fewer constraints and within the rest, it is
 optimal under all): about half the segments of the Panda's torque-retimed answers.
+Under velocity and acceleration limits alone TOPP-RA's problem on a straight segment is
+two boxes, whose reachability analysis has a closed form (`_reachable_speeds`): those
+segments are solved without the solver's two LPs a grid point; toppra solves the rest.
 """
 
 from __future__ import annotations
@@ -235,7 +238,43 @@ def _kinematic_cached(key) -> ScaledSegment:
     qa, qb, vlim, alim = (np.frombuffer(b, dtype=np.float64) for b in key[:4])
     sd_start, sd_end = key[4:]
     tau, line, kinematic = _scaled_line(qa, qb, vlim, alim)
-    return ScaledSegment(_solve(kinematic, line, qa, qb, sd_start * tau, sd_end * tau), tau)
+    limits = kinematic[0]
+    sd = _reachable_speeds(limits.xmax, limits.umax, sd_start * tau, sd_end * tau, _GRIDPOINTS)
+    if sd is None:              # not controllable: toppra's own solve says why
+        return ScaledSegment(_solve(kinematic, line, qa, qb, sd_start * tau, sd_end * tau), tau)
+    return ScaledSegment(StraightSegment.of(qa, qb, np.linspace(0.0, 1.0, _GRIDPOINTS), sd),
+                         tau)
+
+
+_SOLVER_MARGIN = 1e-8
+"""Relative margin the closed form keeps inside the limits, as toppra's solver keeps its
+solutions about 1e-8 inside theirs (its seidel LP's slack)."""
+
+
+def _reachable_speeds(xmax: float, umax: float, sd_start: float, sd_end: float,
+                      gridpoints: int) -> np.ndarray | None:
+    """TOPP-RA's path speeds sd (gridpoints,) on a straight segment under velocity and
+    acceleration limits alone, in closed form; None when the boundary speeds are not
+    controllable.
+
+    There the constraints are the boxes x = s'^2 <= xmax and |u| = |s''| <= umax at every
+    grid point (StraightLimits), so with TOPP-RA's x_{i+1} = x_i + 2 delta u_i the
+    controllable sets are K_i = [max(0, x_N - 2 delta umax (N - i)),
+    min(xmax, x_N + 2 delta umax (N - i))] and the greedy forward pass, the largest u_i
+    that keeps x_{i+1} in K_{i+1}, gives x_i = min(x_0 + 2 delta umax i, sup K_i): what
+    toppra's reachability analysis computes by two LPs a grid point, to its solver's
+    slack (1e-8; tested), in a fiftieth of the time."""
+    n = gridpoints - 1
+    xmax, umax = xmax * (1.0 - _SOLVER_MARGIN), umax * (1.0 - _SOLVER_MARGIN)
+    x_start, x_end = sd_start * sd_start, sd_end * sd_end
+    reach = 2.0 * umax / n * np.arange(n, -1, -1)          # 2 delta umax (N - i)
+    upper = np.minimum(xmax, x_end + reach)
+    lower = np.maximum(0.0, x_end - reach)
+    if not (x_end <= xmax and lower[0] <= x_start <= upper[0]):
+        return None
+    x = np.minimum(x_start + reach[::-1], upper)
+    x[-1] = x_end
+    return np.sqrt(x)
 
 
 def _scaled_line(qa, qb, vlim, alim):
