@@ -38,9 +38,11 @@ toppra.setup_logging("CRITICAL")
 # grid points per segment: with velocity and acceleration limits only, the constant path
 # acceleration between grid points meets the limits at every instant and the duration is
 # within ~1e-5 of the finer grid's; torques vary between grid points, so a torque-limited
-# segment gets the finer grid (fewer retries with tightened limits)
+# segment gets a finer grid (fewer retries with tightened limits). 71 points: on 60 Panda
+# MBM answers (and again with 2.5 kg in the hand) as many solves and the same remedies as
+# with 101, durations 3e-4 longer, the retime in 0.8x the time; 51 needed a slow-down once
 _GRIDPOINTS = 51
-_TORQUE_GRIDPOINTS = 101
+_TORQUE_GRIDPOINTS = 71
 _TORQUE_CHECK_DT = 1e-3   # s, step of the torque check along each segment
 _TORQUE_COARSE_DT = 1e-2  # s, step of the first look at a kinematic segment's torques
 _TORQUE_RETRIES = 8
