@@ -32,7 +32,7 @@ from zenplan.errors import InvalidRequest, TimingFailed, TorqueInfeasible
 from zenplan.timing.limits import as_path, positive_vector
 from zenplan.timing.timeline import time_grid
 from zenplan.timing.toppra_law import TorqueLimit, toppra_trajectory
-from zenplan.timing.trajectory import Trajectory
+from zenplan.timing.trajectory import Trajectory, law_values
 
 CHECK_DT = 1e-3
 """s, grid on which retime checks torques of a trajectory with a law (1 kHz)."""
@@ -96,6 +96,11 @@ class _ScaledLaw:
         out = self.law(np.asarray(t, dtype=np.float64) / self.k, order)
         return None if out is None else out / self.k ** order
 
+    def values(self, t: np.ndarray, orders) -> list[np.ndarray | None]:
+        found = law_values(self.law, np.asarray(t, dtype=np.float64) / self.k, orders)
+        return [None if out is None else out / self.k ** order
+                for order, out in zip(orders, found)]
+
 
 def resampled(traj: Trajectory, dt: float) -> Trajectory:
     """`traj` evaluated from its law every `dt` s (last sample at its duration); a
@@ -103,8 +108,8 @@ def resampled(traj: Trajectory, dt: float) -> Trajectory:
     if traj.law is None:
         return traj
     t = time_grid(traj.duration, dt)
-    qddd = traj(t, 3)
-    return Trajectory(t=t, q=traj(t, 0), qd=traj(t, 1), qdd=traj(t, 2), qddd=qddd,
+    q, qd, qdd, qddd = traj.values(t)
+    return Trajectory(t=t, q=q, qd=qd, qdd=qdd, qddd=qddd,
                       path_deviation=traj.path_deviation, waypoint_times=traj.waypoint_times,
                       law=traj.law)
 
@@ -127,8 +132,8 @@ def slowed_down(traj: Trajectory, k: float, dt: float | None = None) -> Trajecto
     law = _ScaledLaw(traj.law, float(k))
     t = time_grid(traj.duration * k, dt)
     t_law = np.minimum(t, traj.duration * k)
-    return Trajectory(t=t, q=law(t_law, 0), qd=law(t_law, 1), qdd=law(t_law, 2),
-                      qddd=law(t_law, 3), path_deviation=traj.path_deviation,
+    q, qd, qdd, qddd = law.values(t_law, (0, 1, 2, 3))
+    return Trajectory(t=t, q=q, qd=qd, qdd=qdd, qddd=qddd, path_deviation=traj.path_deviation,
                       waypoint_times=waypoints, law=law)
 
 
@@ -309,7 +314,7 @@ def _speed_terms(model, traj: Trajectory, times: np.ndarray, viscous, coulomb):
     if traj.law is None:
         q, qd, qdd = traj.q, traj.qd, traj.qdd
     else:
-        q, qd, qdd = traj(times, 0), traj(times, 1), traj(times, 2)
+        q, qd, qdd = traj.values(times, (0, 1, 2))
     rest = np.zeros_like(q)
     rigid = inverse_dynamics(model, q, qd, qdd)
     gravity = inverse_dynamics(model, q, rest, rest)

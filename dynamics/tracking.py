@@ -105,7 +105,7 @@ def _reference(traj: Trajectory, t, q, qd, qdd, times):
     inside = times <= duration
     span = times[inside]
     if traj.law is not None:
-        q_in, qd_in = traj(span, 0), traj(span, 1)
+        q_in, qd_in = traj.values(span, (0, 1))
     else:
         q_in, qd_in = _hermite5(t, q, qd, qdd, span)
     dof = q.shape[1]

@@ -493,6 +493,26 @@ def test_straight_segment_constraints_solve_as_toppras_own():
     assert solved >= 3
 
 
+@pytest.mark.parametrize("method", TIMING_METHODS)
+def test_the_law_evaluated_for_several_orders_at_once_is_the_law(method):
+    """Trajectory.values (one pass over the times for all orders) equals the law asked one
+    order at a time, on a sampling grid, at times out of order, and slowed down."""
+    from zenplan.dynamics.retiming import resampled, slowed_down
+
+    traj = _run(method, "7dof-a")
+    rng = np.random.default_rng(3)
+    grid = np.linspace(0.0, traj.duration, 977)
+    for t in (grid, rng.permutation(grid), grid[[5]]):
+        for one, many in zip((traj(t, k) for k in range(4)), traj.values(t)):
+            assert (one is None) == (many is None)
+            if one is not None:
+                np.testing.assert_array_equal(many, one)
+    slow = slowed_down(traj, 1.7, 0.01)
+    dense = resampled(slow, DT)
+    for k, samples in enumerate((dense.q, dense.qd, dense.qdd)):
+        np.testing.assert_array_equal(samples, slow(dense.t, k))
+
+
 def test_kinematic_segments_in_closed_form_are_toppras_solution():
     """A straight segment under velocity and acceleration limits alone is solved in closed
     form (`_reachable_speeds`): the path speeds toppra computes for its own joint velocity

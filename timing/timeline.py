@@ -13,7 +13,7 @@ from typing import Protocol
 import numpy as np
 
 from zenplan.timing.deviation import deviation_from_segments
-from zenplan.timing.trajectory import Trajectory
+from zenplan.timing.trajectory import Trajectory, law_values
 
 
 class Segment(Protocol):
@@ -62,6 +62,10 @@ class ScaledSegment:
         out = self.segment(tau / self.k, order)
         return None if out is None else out / self.k ** order
 
+    def values(self, tau: np.ndarray, orders) -> list[np.ndarray | None]:
+        return [None if out is None else out / self.k ** order
+                for order, out in zip(orders, law_values(self.segment, tau / self.k, orders))]
+
 
 class Timeline:
     """Segments played one after the other; `timeline(t, order)` for t (M,) s -> (M, dof).
@@ -100,6 +104,27 @@ class Timeline:
             out[mask] = seg(np.clip(t[mask] - self.starts[k], 0.0, seg.duration), order)
         return out
 
+    def values(self, t: np.ndarray, orders) -> list[np.ndarray | None]:
+        """[self(t, k) for k in orders], each segment asked once for all orders (its
+        `values` where it has one); times in increasing order, as every sampling grid is,
+        are taken a run of one segment at a time."""
+        t = np.asarray(t, dtype=np.float64)
+        wanted = [k for k in orders if k != 3 or self.has_jerk]
+        out = {k: np.empty((len(t), self.dof)) for k in wanted}
+        which = self.segment_index(t)
+        if len(t) > 1 and np.all(which[1:] >= which[:-1]):
+            cuts = np.flatnonzero(np.diff(which)) + 1
+            parts = [slice(a, b) for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(t)])]
+        else:
+            parts = [which == k for k in np.unique(which)]
+        for part in parts:
+            k = int(which[part][0])
+            seg = self.segments[k]
+            tau = np.clip(t[part] - self.starts[k], 0.0, seg.duration)
+            for order, value in zip(wanted, law_values(seg, tau, wanted)):
+                out[order][part] = value
+        return [out.get(k) for k in orders]
+
     def segment_index(self, t: np.ndarray) -> np.ndarray:
         """(M,) index of the segment each time falls in."""
         return np.minimum(np.searchsorted(self.ends, t, side="right"), len(self.segments) - 1)
@@ -131,7 +156,7 @@ def sample(timeline: Timeline, dt: float, *, end_time: float | None = None,
     total = timeline.duration if end_time is None else float(end_time)
     t = time_grid(total, dt)
     law = _ClampedLaw(timeline)
-    q = law(t, 0)
+    q, qd, qdd, qddd = law.values(t, (0, 1, 2, 3))
     if path_deviation is None and path is not None:
         path_deviation = deviation_from_segments(
             path, q, timeline.segment_index(np.minimum(t, timeline.duration)))
@@ -140,7 +165,7 @@ def sample(timeline: Timeline, dt: float, *, end_time: float | None = None,
     if waypoint_times is not None:
         waypoint_times = np.array(waypoint_times, dtype=np.float64)
         waypoint_times[-1] = t[-1]
-    return Trajectory(t=t, q=q, qd=law(t, 1), qdd=law(t, 2), qddd=law(t, 3),
+    return Trajectory(t=t, q=q, qd=qd, qdd=qdd, qddd=qddd,
                       path_deviation=path_deviation, waypoint_times=waypoint_times, law=law)
 
 
@@ -172,3 +197,6 @@ class _ClampedLaw:
 
     def __call__(self, t: np.ndarray, order: int) -> np.ndarray | None:
         return self.timeline(np.clip(t, 0.0, self.timeline.duration), order)
+
+    def values(self, t: np.ndarray, orders) -> list[np.ndarray | None]:
+        return self.timeline.values(np.clip(t, 0.0, self.timeline.duration), orders)

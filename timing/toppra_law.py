@@ -31,7 +31,7 @@ from zenplan.timing.limits import as_path, boundary_velocity, distinct_waypoints
 from zenplan.timing.timeline import ScaledSegment, Timeline, sample, stationary
 from zenplan.timing.toppra_constraints import StraightLimits, StraightLine, StraightTorque
 from zenplan.timing.toppra_import import toppra
-from zenplan.timing.trajectory import Trajectory
+from zenplan.timing.trajectory import Trajectory, law_values
 
 toppra.setup_logging("CRITICAL")
 
@@ -113,17 +113,26 @@ class StraightSegment:
         return float(self.ts[-1])
 
     def __call__(self, tau: np.ndarray, order: int) -> np.ndarray | None:
-        if order > 2:
-            return None
+        return self.values(tau, (order,))[0]
+
+    def values(self, tau: np.ndarray, orders) -> list[np.ndarray | None]:
+        """[self(tau, k) for k in orders], each time's grid interval found once."""
         tau = np.asarray(tau, dtype=np.float64)
         i = np.clip(np.searchsorted(self.ts, tau, side="right") - 1, 0, len(self.us) - 1)
         h = tau - self.ts[i]
         u = self.us[i]
-        if order == 0:
-            s = self.ss[i] + h * (self.sd[i] + 0.5 * h * u)
-            return self.qa + s[:, None] * self.d
-        rate = self.sd[i] + h * u if order == 1 else u
-        return rate[:, None] * self.d
+        out = []
+        for order in orders:
+            if order == 0:
+                s = self.ss[i] + h * (self.sd[i] + 0.5 * h * u)
+                out.append(self.qa + s[:, None] * self.d)
+            elif order == 1:
+                out.append((self.sd[i] + h * u)[:, None] * self.d)
+            elif order == 2:
+                out.append(u[:, None] * self.d)
+            else:
+                out.append(None)
+        return out
 
 
 def toppra_trajectory(path: np.ndarray, velocity_limit: np.ndarray, acceleration_limit: np.ndarray,
@@ -310,6 +319,6 @@ def _torque_ratio(segment, torque: TorqueLimit, friction, dt: float = _TORQUE_CH
     t = np.linspace(0.0, segment.duration, max(int(np.ceil(segment.duration / dt)) + 1, least))
     from zenplan.dynamics.inverse import inverse_dynamics   # dynamics imports timing: here
 
-    q, qd, qdd = segment(t, 0), segment(t, 1), segment(t, 2)
+    q, qd, qdd = law_values(segment, t, (0, 1, 2))
     w = inverse_dynamics(torque.model, q, qd, qdd) + friction * np.sign(qd)
     return float(np.max(np.abs(w) / torque.effort_limit))

@@ -58,3 +58,20 @@ class Trajectory:
                                field="trajectory")
         t = np.clip(np.atleast_1d(np.asarray(t, dtype=np.float64)), 0.0, self.duration)
         return self.law(t, order)
+
+    def values(self, t, orders=(0, 1, 2, 3)) -> list[np.ndarray | None]:
+        """[self(t, k) for k in orders], the law evaluated once for all of them."""
+        if self.law is None:
+            raise TimingFailed("this trajectory has only samples, no continuous law to evaluate",
+                               field="trajectory")
+        t = np.clip(np.atleast_1d(np.asarray(t, dtype=np.float64)), 0.0, self.duration)
+        return law_values(self.law, t, orders)
+
+
+def law_values(law, t: np.ndarray, orders) -> list[np.ndarray | None]:
+    """[law(t, k) for k in orders]: in one pass over the times where the law (a segment, a
+    timeline) has `values(t, orders)`, which finds each time's place once for all orders."""
+    many = getattr(law, "values", None)
+    if many is not None:
+        return many(t, orders)
+    return [law(t, k) for k in orders]

@@ -87,7 +87,7 @@ def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
     if reuse:
         q, qd, qdd, qddd = samples.q, samples.qd, samples.qdd, samples.qddd
     elif traj.law is not None:
-        q, qd, qdd, qddd = (traj(t, k) for k in range(4))
+        q, qd, qdd, qddd = traj.values(t)
     else:   # samples only: the samples themselves
         t, q, qd, qdd, qddd = traj.t, traj.q, traj.qd, traj.qdd, traj.qddd
     tol = 1.0 + options.tolerance
