@@ -151,13 +151,18 @@ class CollisionChecker:
         self.over_budget = 0
         self._build_exact()
         self._build_spheres(tables=warm)
-        if warm:
+        if warm and not CollisionChecker._warmed:
             self._warm_up()
+            CollisionChecker._warmed = True
+
+    _warmed = False
+    """Whether a checker of this process has run the kernels (`_warm_up`): every world's
+    arrays have the same types, so later checkers find them compiled."""
 
     def _warm_up(self) -> None:
         """Run the kernels once, so numba compiles (or loads its cache) while the world
         loads, not inside a planner's time limit; on a first use those of `warm_up_proofs`
-        compile in the background meanwhile (zenplan.compiling)."""
+        compile in the background meanwhile (zenplan.compiling). Once per process."""
         q = np.ascontiguousarray((self.robot.lower + self.robot.upper) / 2)
         self.check_states(q[None, :])
         self.check_edge(q, q)
