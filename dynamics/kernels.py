@@ -229,7 +229,7 @@ def gravity(arrays: RigidBodyArrays, q) -> np.ndarray:
 def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controller: str,
              q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd, viscous, coulomb,
              has_friction: bool, effort_limit, same_model: bool = False,
-             integrator: str = "rk3") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+             integrator: str = "rk3", with_velocity: bool = False) -> tuple[np.ndarray, ...]:
     """The closed-loop simulation of `dynamics.tracking.simulate_tracking`, in one call.
 
     plant: the true model; controller_model: the controller's (mass mismatch); controller:
@@ -245,14 +245,18 @@ def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controll
     step is then the commanded one, ABA(q, qd, RNEA(q, qd, a)) = a, and the first stage
     takes it without an ABA call (the same result to rounding, one ABA call fewer a step).
     integrator: a name of options.INTEGRATORS, "rk3" (Ralston's third-order Runge-Kutta,
-    three stages) or "rk4" (classical, four stages). Returns q: (K+1, dof) rad at the instants, tau: (K, dof) N m applied over each step,
-    saturated: (K,) bool, some commanded torque exceeded its limit at that step.
+    three stages) or "rk4" (classical, four stages). Returns q: (K+1, dof) rad at the
+    instants, tau: (K, dof) N m applied over each step, saturated: (K,) bool, some
+    commanded torque exceeded its limit at that step; with_velocity: (q, qd, tau,
+    saturated), qd (K+1, dof) rad/s at the instants. The loop restarts exactly: from the
+    state at instant k it computes the same steps as one call from the start.
     """
-    return _simulate(plant.as_tuple(), controller_model.as_tuple(), CONTROLLER_CODE[controller],
-                     _state(q0), _state(qd0), _state(q_ref), _state(qd_ref), _state(a_ref),
-                     _state(v_ref), _state(steps), _state(kp), _state(kd), _state(viscous),
-                     _state(coulomb), bool(has_friction), _state(effort_limit), bool(same_model),
-                     RK_STAGES[integrator])
+    q, qd, tau, saturated = _simulate(
+        plant.as_tuple(), controller_model.as_tuple(), CONTROLLER_CODE[controller], _state(q0),
+        _state(qd0), _state(q_ref), _state(qd_ref), _state(a_ref), _state(v_ref), _state(steps),
+        _state(kp), _state(kd), _state(viscous), _state(coulomb), bool(has_friction),
+        _state(effort_limit), bool(same_model), RK_STAGES[integrator])
+    return (q, qd, tau, saturated) if with_velocity else (q, tau, saturated)
 
 
 # ----------------------------------------------------------------------------- kernels
@@ -725,4 +729,4 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
             for j in range(dof):
                 q[k + 1, j] = qk[j] + sixth * (vk[j] + 2.0 * (v2[j] + v3[j]) + v4[j])
                 v[k + 1, j] = vk[j] + sixth * (a1[j] + 2.0 * (a2[j] + a3[j]) + a4[j])
-    return q, tau, saturated
+    return q, v, tau, saturated

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from zenplan.dynamics import kernels
+from zenplan.dynamics import kernels, two_halves
 from zenplan.dynamics.friction import Friction, friction_arrays
 from zenplan.dynamics.inverse import _check_model, _effort_limit, _trajectory
 from zenplan.dynamics.models import with_mass_scale
@@ -206,15 +206,26 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
         else:
             inertia = np.diag(pin.crba(ctrl, ctrl.createData(), q_d[0])).copy()
         kp, kd = kp * inertia, kd * inertia
-    if packed:
+    hs = np.diff(times)
+    halves = two_halves.split_at(hs, float(options.kp), controller) if packed else None
+    if halves is not None:
+
+        def run(k0, k1, q0, v0):
+            return kernels.simulate(
+                plant_arrays, ctrl_arrays, controller, q0, v0, q_d[k0:k1 + 1],
+                qd_d[k0:k1 + 1], a_d[k0:k1], v_d[k0:k1], hs[k0:k1], kp, kd, viscous, coulomb,
+                has_friction, lim, ctrl is model, options.integrator, with_velocity=True)
+
+        q, _, tau, saturated = two_halves.simulate_in_two(run, q_s[0], qd_s[0], q_d, qd_d,
+                                                          steps, halves)
+    elif packed:
         q, tau, saturated = kernels.simulate(
-            plant_arrays, ctrl_arrays, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d,
-            np.diff(times), kp, kd, viscous, coulomb, has_friction, lim, ctrl is model,
-            options.integrator)
+            plant_arrays, ctrl_arrays, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d, hs,
+            kp, kd, viscous, coulomb, has_friction, lim, ctrl is model, options.integrator)
     else:
         q, tau, saturated = _simulate_with_pinocchio(
-            model, ctrl, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d, np.diff(times), kp,
-            kd, viscous, coulomb, has_friction, lim, options.integrator)
+            model, ctrl, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d, hs, kp, kd, viscous,
+            coulomb, has_friction, lim, options.integrator)
 
     error = q_d - q
     abs_err = np.abs(error)

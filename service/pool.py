@@ -234,7 +234,11 @@ class WorkerPool:
 
     def _start(self, slot: int) -> None:
         parent_conn, child_conn = self._ctx.Pipe(duplex=True)
-        process = self._ctx.Process(target=_worker_main, args=(child_conn, self._warm),
+        # with a worker for every core, each core has a request of its own: no simulation
+        # takes a second one (dynamics.two_halves)
+        spare_core = self._count < (os.cpu_count() or 1)
+        process = self._ctx.Process(target=_worker_main,
+                                    args=(child_conn, self._warm, spare_core),
                                     name=f"zenplan-worker-{slot}", daemon=True)
         try:
             with _sigint_blocked():   # the child inherits the mask: no KeyboardInterrupt at birth
@@ -519,14 +523,19 @@ def _sigint_blocked():
 
 # -- the worker process -------------------------------------------------------------------
 
-def _worker_main(conn: connection.Connection, warm: tuple[str, ...]) -> None:
-    """Serve requests from the parent until it sends _STOP or goes away.
+def _worker_main(conn: connection.Connection, warm: tuple[str, ...],
+                 spare_core: bool = True) -> None:
+    """Serve requests from the parent until it sends _STOP or goes away; spare_core: whether
+    a simulation may take a second core (dynamics.two_halves.spare_core).
 
     Receives b"<number> <kind>\\n" + payload; sends JSON text {"n": number, "answer": {...}}
     (first {"ready": true, "warm": {world: null or the error}}, once the imports are done)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent handles shutdown
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    from zenplan.dynamics import two_halves
     from zenplan.service.worker import answer, warm_worlds
+
+    two_halves.spare_core(spare_core)
 
     conn.send_bytes(json.dumps({"ready": True, "warm": warm_worlds(warm)}).encode())
     while True:
