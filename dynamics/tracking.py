@@ -3,11 +3,13 @@
 The plant is the rigid-body model with joint friction,
 M(q) qdd + C(q, qd) qd + g(q) + Fv qd + Fs sgn(qd) = u (notes 002, eq. 4.26 with B = Fv,
 plus the Coulomb term of notes 000), integrated forward with the articulated-body algorithm
-(ABA) by a fixed-step Runge-Kutta method (Ralston's RK3, or the classical RK4). The controller (notes 002, ch. 4.2) runs at the same step, its
-torque held constant over each step (zero-order hold) and clipped at the effort limits. The
-controller may use a mismatched model (`TrackingOptions.mass_scale`); the plant always has
-the true one. The whole loop runs in one numba call (`dynamics.kernels.simulate`); a model
-`dynamics.kernels.pack` cannot pack runs the same loop in Python over pinocchio.
+(ABA) by a fixed-step Runge-Kutta method (Ralston's RK3, or the classical RK4). The
+controller (notes 002, ch. 4.2) runs at the same step, its torque held constant over each
+step (zero-order hold) and clipped at the effort limits. The controller may use a
+mismatched model (`TrackingOptions.mass_scale`); the plant always has the true one. The
+whole loop runs in one numba call (`dynamics.kernels.simulate`), a long one in two halves
+on two cores (`dynamics.two_halves`); a model `dynamics.kernels.pack` cannot pack runs the
+same loop in Python over pinocchio.
 """
 
 from __future__ import annotations
@@ -163,9 +165,9 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     options.settle_time in steps of options.dt s (the step before duration shortened to land
     on it) by a fixed-step Runge-Kutta method (options.integrator: Ralston's third-order
     rk3 by default, or the classical rk4) on (q, qd)' = (qd, ABA(q, qd, u - Fv qd -
-    Fs sgn(qd))), u held constant over the step (zero-order hold). With e = q_d - q at the start of step k,
-    a_d the mean desired acceleration over the step, and hats for the controller's model
-    (masses and inertias times options.mass_scale):
+    Fs sgn(qd))), u held constant over the step (zero-order hold). With e = q_d - q at the
+    start of step k, a_d the mean desired acceleration over the step, and hats for the
+    controller's model (masses and inertias times options.mass_scale):
       computed_torque: u = M^(q) (a_d + kp e + kd e') + c^(q, qd) + g^(q) + Fv v_d + Fs sgn(v_d)
         (notes 002, 4.27 with a_q of 4.29), the rigid-body part in one RNEA call; friction
         is compensated at v_d, the mean desired speed over the step, rather than at the
@@ -177,7 +179,8 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
         only, no feedforward of M qdd_d or C qd_d, no friction compensation).
       none: u = 0 (the arm falls under gravity).
     The plant and the controller's model are packed once (`dynamics.kernels.pack`) and the
-    whole loop runs in one numba call; for a model that cannot be packed the same loop runs
+    whole loop runs in one numba call (a long one in two halves at once, joined where they
+    agree: `dynamics.two_halves`); for a model that cannot be packed the same loop runs
     over pinocchio's rnea, aba and computeGeneralizedGravity (`_simulate_with_pinocchio`).
     """
     options = TrackingOptions() if options is None else options

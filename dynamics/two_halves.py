@@ -13,7 +13,8 @@ every step itself, and the result is the one-thread simulation's exactly. Steps 
 order and compared by value, so the result never depends on the threads' timing.
 
 Pays when the trajectory is several times longer than the loop takes to forget (a 7 s
-Kinova answer: about 0.6x the time), and only with a core to spare (see `spare_core`). The
+Kinova answer's simulation: about 0.6x the time alone), and only with a core to spare (see
+`spare_core`). The
 joined simulation is the one-thread one to about 1e-13 rad, not bit for bit: a process
 that splits and one that does not (a pool with a worker on every core) report tracking
 errors that differ in their last digits; each is deterministic.
@@ -54,13 +55,16 @@ def spare_core(spare: bool | None = None) -> bool:
 def split_at(steps: np.ndarray, kp: float, controller: str) -> int | None:
     """The instant m to split K = len(steps) steps at, or None when two threads would not
     finish sooner than one: no core to spare, an uncontrolled arm (controller none never
-    forgets), or fewer steps than twice the loop's forgetting time plus two chunks. m
-    balances the threads: the first simulates m + forget steps, the second K - m."""
+    forgets), or fewer steps than five times the loop's forgetting time (and four chunks).
+    m balances the threads: the first simulates m + forget steps, the second K - m. (The
+    request's other work shares the cores meanwhile: with the split from three forgetting
+    times on, the UR5's box answers after planning took 1.00x the time of one thread, the
+    Kinova's 0.85x; from five, 0.93x and 0.84x.)"""
     if not _spare or controller == "none" or not kp > 0.0 or steps.size == 0:
         return None
     forget = int(math.ceil(FORGET / math.sqrt(kp) / float(np.mean(steps))))
     m = (steps.size - forget) // 2
-    return m if m >= max(forget, 2 * CHUNK) else None
+    return m if m >= max(2 * forget, 2 * CHUNK) else None
 
 
 Run = Callable[[int, int, np.ndarray, np.ndarray], tuple[np.ndarray, ...]]
