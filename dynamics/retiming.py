@@ -154,14 +154,17 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
     joint_names: (dof,) names for the messages (indices when None); on_candidate: called
     with a trajectory about to be checked on the check grid that will likely pass (it is
     then returned as it is): the input when its torques at its samples stay within
-    LIKELY_FEASIBLE of the limits, TOPP-RA's torque-limited one; lets a caller begin work
-    on it meanwhile (the pipeline's tracking simulation).
+    LIKELY_FEASIBLE of the limits, TOPP-RA's torque-limited one (each round's); lets a
+    caller begin work on it meanwhile (the pipeline's tracking simulation, which it stops
+    when another follows).
 
     A trajectory with a law is checked at its law resampled every check_dt s (1 kHz), one
     without at its samples. A feasible input comes back UNCHANGED. Otherwise TOPP-RA with the
     torque constraint runs along `path` (needs path and both limits; viscous friction enters
-    it conservatively, as Fv times the velocity limit taken off each effort limit) and is
-    re-verified on the check grid; failing that, a trajectory is slowed down by the smallest
+    it conservatively, as Fv times the velocity limit taken off each effort limit), its
+    segments judged on a coarse grid, and is verified on the check grid; the segments over
+    the limits there are solved again with a fine check along each, until none is new
+    (`_toppra`); failing that, a trajectory is slowed down by the smallest
     k in (1, max_slowdown] found by bisection (relative tolerance 1e-4) and re-verified: the
     torque-constrained TOPP-RA one when TOPP-RA solved but its torques exceed the limits
     between its grid points (k is then close to 1), else the input (for a path input:
@@ -280,8 +283,8 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
 
 def _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check, name, on_candidate):
     """((trajectory, report on the check grid), why it does not fit or None) from TOPP-RA
-    with torques, or (None, why it failed); on_candidate (or None) gets the trajectory
-    before its check."""
+    with torques, or (None, why it failed); on_candidate (or None) gets each round's
+    trajectory before its check."""
     bound = np.where(np.isfinite(lim), lim, _INF_EFFORT) - viscous * vlim
     if not (bound > 0.0).all():
         j = int(np.flatnonzero(~(bound > 0.0))[0])
@@ -289,18 +292,39 @@ def _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check, name, on_
                       "effort limit")
     limit = TorqueLimit(model=model, effort_limit=bound,
                         friction=coulomb if coulomb.any() else None)
-    try:
-        traj = toppra_trajectory(path, vlim, alim, dt, torque=limit)
-    except TimingFailed as e:
-        return None, e.message
-    if on_candidate is not None:
-        on_candidate(traj)
-    report = check(traj)
-    if not report.torque_ok:
-        t, j = report.first_violation
-        return (traj, report), (f"its trajectory exceeds joint {name(j)}'s limit at t = "
-                                f"{t:.3f} s on the check grid")
-    return (traj, report), None
+    # every segment judged on the coarse grid first, the whole trajectory then checked on
+    # the check grid; the segments over the limits there are solved again with the fine
+    # check (their neighbours' samples move with them), until no new segment is over
+    solved, fine = {}, frozenset()
+    while True:
+        try:
+            traj = toppra_trajectory(path, vlim, alim, dt, torque=limit, fine=fine,
+                                     solved=solved)
+        except TimingFailed as e:
+            return None, e.message
+        if on_candidate is not None:
+            on_candidate(traj)
+        report = check(traj)
+        if report.torque_ok:
+            return (traj, report), None
+        over = fine | _segments_over(traj, report, lim)
+        if over == fine:
+            break
+        fine = over
+    t, j = report.first_violation
+    return (traj, report), (f"its trajectory exceeds joint {name(j)}'s limit at t = "
+                            f"{t:.3f} s on the check grid")
+
+
+def _segments_over(traj: Trajectory, report: FeasibilityReport, lim) -> frozenset[int]:
+    """The segments of a TOPP-RA trajectory (between its waypoint_times) where the torques
+    of `report` (on its samples' times) exceed lim; both segments at a waypoint's time."""
+    times = report.samples.t[(np.abs(report.tau) > lim).any(axis=1)]
+    ends = traj.waypoint_times
+    last = len(ends) - 2
+    after = np.clip(np.searchsorted(ends, times, side="right") - 1, 0, last)
+    before = np.clip(np.searchsorted(ends, times, side="left") - 1, 0, last)
+    return frozenset(int(k) for k in np.concatenate([after, before]))
 
 
 def _speed_terms(model, traj: Trajectory, times: np.ndarray, viscous, coulomb):

@@ -14,6 +14,7 @@ same loop in Python over pinocchio.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -150,9 +151,14 @@ def _hermite5(t, q, qd, qdd, times):
     return pos, vel
 
 
+class SimulationStopped(Exception):
+    """simulate_tracking was stopped by its `stop` event before it finished."""
+
+
 def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
                       options: TrackingOptions | None = None, *,
-                      friction: Friction | None = None) -> TrackingReport:
+                      friction: Friction | None = None,
+                      stop: threading.Event | None = None) -> TrackingReport:
     """Simulate `options.controller` tracking `traj` and measure the tracking error.
 
     model: the plant (the true robot, payload included); effort_limit: (dof,) N m, each > 0
@@ -160,6 +166,9 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     the control instants through its law when it has one, else interpolated from its
     samples (see `_reference`). friction: joint friction of the plant, None for none; the
     controllers that model the dynamics (computed_torque) compensate it, pd_plus does not.
+    stop: an event that, once set, ends the simulation with SimulationStopped at its next
+    chunk of steps (a caller's simulation of a trajectory that turned out not to be the
+    answer); the steps are the same with it as without.
 
     The state starts at (traj.q[0], traj.qd[0]) and is advanced over traj.duration +
     options.settle_time in steps of options.dt s (the step before duration shortened to land
@@ -210,21 +219,24 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
             inertia = np.diag(pin.crba(ctrl, ctrl.createData(), q_d[0])).copy()
         kp, kd = kp * inertia, kd * inertia
     hs = np.diff(times)
-    halves = two_halves.split_at(hs, float(options.kp), controller) if packed else None
-    if halves is not None:
+    if packed:
 
         def run(k0, k1, q0, v0):
+            if stop is not None and stop.is_set():
+                raise SimulationStopped("the tracking simulation was stopped")
             return kernels.simulate(
                 plant_arrays, ctrl_arrays, controller, q0, v0, q_d[k0:k1 + 1],
                 qd_d[k0:k1 + 1], a_d[k0:k1], v_d[k0:k1], hs[k0:k1], kp, kd, viscous, coulomb,
                 has_friction, lim, ctrl is model, options.integrator, with_velocity=True)
 
-        q, _, tau, saturated = two_halves.simulate_in_two(run, q_s[0], qd_s[0], q_d, qd_d,
-                                                          steps, halves)
-    elif packed:
-        q, tau, saturated = kernels.simulate(
-            plant_arrays, ctrl_arrays, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d, hs,
-            kp, kd, viscous, coulomb, has_friction, lim, ctrl is model, options.integrator)
+        halves = two_halves.split_at(hs, float(options.kp), controller)
+        if halves is not None:
+            q, _, tau, saturated = two_halves.simulate_in_two(run, q_s[0], qd_s[0], q_d, qd_d,
+                                                              steps, halves)
+        elif stop is not None:
+            q, _, tau, saturated = two_halves.simulate_in_chunks(run, q_s[0], qd_s[0], steps)
+        else:
+            q, _, tau, saturated = run(0, steps, q_s[0], qd_s[0])
     else:
         q, tau, saturated = _simulate_with_pinocchio(
             model, ctrl, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d, hs, kp, kd, viscous,

@@ -137,6 +137,21 @@ def simulate_in_two(run: Run, q0: np.ndarray, v0: np.ndarray, q_ref: np.ndarray,
     return _joined(pieces)
 
 
+def simulate_in_chunks(run: Run, q0: np.ndarray, v0: np.ndarray, count: int,
+                       chunk: int = 4 * CHUNK) -> tuple[np.ndarray, ...]:
+    """`simulate_in_two`'s result for K = count steps on one thread, `chunk` steps a call
+    (the same numbers as one call: `run` restarts exactly), so that `run` may stop the
+    simulation between calls by raising."""
+    pieces, q, v = [], q0, v0
+    for k in range(0, count, chunk):
+        out = run(k, min(k + chunk, count), q, v)
+        pieces.append((out, slice(0 if k == 0 else 1, None), slice(0, None)))
+        q, v = out[0][-1], out[1][-1]
+    if not pieces:
+        pieces.append((run(0, 0, q0, v0), slice(0, None), slice(0, None)))
+    return _joined(pieces)
+
+
 def _joined(pieces) -> tuple[np.ndarray, ...]:
     """The pieces' rows of instants (q, qd) and of steps (tau, saturated), in order."""
     parts = [[], [], [], []]

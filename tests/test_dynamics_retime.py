@@ -12,6 +12,7 @@ import pytest
 from test_dynamics import EFFORT, URDF, closed_form_tau
 
 from zenplan.dynamics import CHECK_DT, Friction, RetimeMethod, check_torque, retime, slowed_down
+from zenplan.dynamics.retiming import resampled
 from zenplan.errors import TorqueInfeasible
 from zenplan.timing import TimingOptions, time_parameterize
 from zenplan.timing.timeline import time_grid
@@ -53,9 +54,9 @@ def true_torque(traj: Trajectory, friction: Friction | None = None):
     return t, tau
 
 
-def assert_fits(traj, friction=None):
+def assert_fits(traj, friction=None, effort=EFFORT):
     _, tau = true_torque(traj, friction)
-    ratio = np.abs(tau).max(axis=0) / EFFORT
+    ratio = np.abs(tau).max(axis=0) / effort
     assert ratio.max() <= 1.0 + 1e-9, ratio
     return ratio
 
@@ -188,3 +189,45 @@ def test_gravity_beyond_the_limit_is_torque_infeasible(model):
 def test_slow_down_beyond_max_is_torque_infeasible(model):
     with pytest.raises(TorqueInfeasible, match="even slowed down 1.05 times"):
         retime(quintic(FAST), model, EFFORT, max_slowdown=1.05)
+
+
+def test_toppra_segments_judged_coarsely_first_then_refined_where_the_check_grid_fails(model):
+    """retime solves every segment on the coarse grid first and verifies the whole
+    trajectory at 1 kHz; the segments over the limits there are solved again with the fine
+    check. Its answer fits at 1 kHz by the closed form, is no slower than the all-fine
+    solve (every segment checked finely from the start), and every candidate it offers
+    but the last is one that failed its check."""
+    from zenplan.timing.toppra_law import TorqueLimit, toppra_trajectory
+
+    path = np.vstack([Q0, Q1, [0.2, 0.8], [-0.9, -0.2]])
+    effort = 0.6 * EFFORT               # its first, coarse round fails at 1 kHz
+    offered = []
+    out = retime(path, model, effort, velocity_limit=VLIM, acceleration_limit=ALIM,
+                 on_candidate=offered.append)
+    assert out.method is RetimeMethod.TOPPRA and out.verified.torque_ok
+    assert_fits(out.trajectory, effort=effort)
+    assert len(offered) == 2 and offered[-1] is out.trajectory
+    assert not check_torque(model, effort, resampled(offered[0], CHECK_DT)).torque_ok
+    all_fine = toppra_trajectory(path, VLIM, ALIM, 0.01, torque=TorqueLimit(model, effort))
+    assert out.trajectory.duration <= all_fine.duration * (1 + 1e-9)
+
+
+def test_the_segments_over_the_limits_are_found_by_time(model):
+    """_segments_over: a violation inside a segment names it, one at a waypoint's time
+    names both segments that meet there."""
+    from zenplan.dynamics.inverse import FeasibilityReport
+    from zenplan.dynamics.retiming import _segments_over
+    from zenplan.timing.toppra_law import toppra_trajectory
+
+    traj = toppra_trajectory(np.vstack([Q0, Q1, [0.2, 0.8], [-0.9, -0.2]]), VLIM, ALIM, 0.01)
+    ends = traj.waypoint_times
+    t = np.sort(np.concatenate([np.linspace(0.0, traj.duration, 301), ends[1:2]]))
+    tau = np.zeros((t.size, 2))
+    tau[np.searchsorted(t, ends[1]), 0] = 2 * EFFORT[0]                 # at waypoint 1
+    tau[np.searchsorted(t, 0.5 * (ends[2] + ends[3])), 1] = -2 * EFFORT[1]   # inside 2
+    report = FeasibilityReport(tau=tau, peak_torque_ratio=np.ones(2), torque_ok=False,
+                               first_violation=None, samples=Trajectory(t=t, q=tau, qd=tau,
+                                                                        qdd=tau))
+    assert _segments_over(traj, report, EFFORT) == {0, 1, 2}
+    tau[:] = 0.0
+    assert _segments_over(traj, report, EFFORT) == frozenset()

@@ -115,3 +115,23 @@ def test_a_failure_in_the_second_half_reaches_the_caller(long_demo):
     ref = np.zeros((6001, 1))
     with pytest.raises(FloatingPointError, match="second half"):
         two_halves.simulate_in_two(run, ref[0], ref[0], ref, ref, 6000, 2000)
+
+
+def test_a_simulation_in_chunks_is_the_one_call_and_can_be_stopped(long_demo):
+    """With a stop event the simulation runs a chunk of steps a call: the same numbers as
+    without one; once the event is set it raises SimulationStopped."""
+    import threading
+
+    from zenplan.dynamics.tracking import SimulationStopped
+
+    robot, traj = long_demo
+    two_halves.spare_core(False)
+    options = TrackingOptions()
+    whole = simulate_tracking(robot.model, robot.effort_limit, traj, options)
+    stop = threading.Event()
+    chunked = simulate_tracking(robot.model, robot.effort_limit, traj, options, stop=stop)
+    np.testing.assert_array_equal(chunked.q, whole.q)
+    np.testing.assert_array_equal(chunked.tau, whole.tau)
+    stop.set()
+    with pytest.raises(SimulationStopped):
+        simulate_tracking(robot.model, robot.effort_limit, traj, options, stop=stop)

@@ -138,7 +138,8 @@ class StraightSegment:
 def toppra_trajectory(path: np.ndarray, velocity_limit: np.ndarray, acceleration_limit: np.ndarray,
                       dt: float, *, torque: TorqueLimit | tuple | None = None,
                       start_velocity=None, goal_velocity=None,
-                      duration: float | None = None) -> Trajectory:
+                      duration: float | None = None, fine: frozenset[int] | None = None,
+                      solved: dict | None = None) -> Trajectory:
     """Time-optimal motion along each segment of `path`, at rest at interior waypoints.
 
     path: (N, dof) rad waypoints; velocity_limit, acceleration_limit: (dof,) rad/s, rad/s^2
@@ -146,6 +147,12 @@ def toppra_trajectory(path: np.ndarray, velocity_limit: np.ndarray, acceleration
     (model, effort_limit[, friction]). start_velocity, goal_velocity: (dof,) rad/s, each
     along its segment (TOPP-RA keeps to the path); None for rest. duration: s target, by
     uniform time scaling (rest at both ends only).
+    fine: with torque, the segments (indices among the distinct waypoints' segments) whose
+    torques are checked every _TORQUE_CHECK_DT s, a torque-limited solve retried with
+    tightened limits until they hold there; None: all of them. The others are judged on
+    the coarse grid and take their first torque-limited solve: the caller checks the whole
+    trajectory (dynamics.retime does, on its check grid). solved: a dict in which the
+    torque-limited solves are kept for another call on the same path, limits and torques.
     """
     path = distinct_waypoints(as_path(path))
     vlim = positive_vector("velocity_limit", velocity_limit, path.shape[1])
@@ -165,7 +172,9 @@ def toppra_trajectory(path: np.ndarray, velocity_limit: np.ndarray, acceleration
         qa, qb = path[k], path[k + 1]
         sd_start = _path_speed(v0, qb - qa, "start_velocity") if k == 0 else 0.0
         sd_end = _path_speed(vf, qb - qa, "goal_velocity") if k == n - 1 else 0.0
-        segments.append(_segment(qa, qb, vlim, alim, limit, sd_start, sd_end))
+        segments.append(_segment(qa, qb, vlim, alim, limit, sd_start, sd_end,
+                                 fine is None or k in fine,
+                                 None if solved is None else solved.setdefault(k, {})))
     timeline = Timeline(segments, dof, has_jerk=False)
     if duration is not None:
         timeline = _stretched(timeline, duration, v0, vf)
@@ -197,12 +206,14 @@ def _path_speed(v: np.ndarray, d: np.ndarray, name: str) -> float:
     return c
 
 
-def _segment(qa, qb, vlim, alim, torque: TorqueLimit | None, sd_start: float, sd_end: float):
+def _segment(qa, qb, vlim, alim, torque: TorqueLimit | None, sd_start: float, sd_end: float,
+             fine: bool = True, solved: dict | None = None):
     """The time-optimal motion qa -> qb as a Segment in real time.
 
     TOPP-RA solves it in a time unit tau of about the segment's own duration (limits
     vlim tau, alim tau^2, torques rnea(q, qd / tau, qdd / tau^2)), so that s' and s'' are of
-    order one even for very short segments, where the unscaled solver fails.
+    order one even for very short segments, where the unscaled solver fails. fine, solved:
+    see `toppra_trajectory` (solved: this segment's solves, by effort bound).
     """
     fastest = _kinematic_segment(qa, qb, vlim, alim, sd_start, sd_end)
     if torque is None:
@@ -211,7 +222,7 @@ def _segment(qa, qb, vlim, alim, torque: TorqueLimit | None, sd_start: float, sd
     # time-optimal without the torque constraint and within it: optimal with it too (a
     # segment over the limits on a coarse grid already is solved without the fine check)
     if (_torque_ratio(fastest, torque, friction, _TORQUE_COARSE_DT, least=11) <= 1.0
-            and _torque_ratio(fastest, torque, friction) <= 1.0):
+            and (not fine or _torque_ratio(fastest, torque, friction) <= 1.0)):
         return fastest
     from zenplan.dynamics.inverse import inverse_dynamics   # dynamics imports timing: here
 
@@ -222,10 +233,16 @@ def _segment(qa, qb, vlim, alim, torque: TorqueLimit | None, sd_start: float, sd
         return inverse_dynamics(torque.model, q, qd, qdd)
 
     bound = torque.effort_limit.copy()
+    solved = {} if solved is None else solved
     for _ in range(_TORQUE_RETRIES):
-        effort = StraightTorque(line.qa, line.d, tau, rigid, bound, friction)
-        segment = ScaledSegment(_solve(kinematic + [effort], line, qa, qb, *ends, torque=True),
-                                tau)
+        segment = solved.get(bound.tobytes())
+        if segment is None:
+            effort = StraightTorque(line.qa, line.d, tau, rigid, bound, friction)
+            segment = ScaledSegment(_solve(kinematic + [effort], line, qa, qb, *ends,
+                                           torque=True), tau)
+            solved[bound.tobytes()] = segment
+        if not fine:
+            return segment
         ratio = _torque_ratio(segment, torque, friction)
         if ratio <= 1.0:
             return segment

@@ -247,32 +247,33 @@ def _verify_and_track(request, response, timings, robot, checker, result, fricti
 class _TrackingRun:
     """`simulate_tracking` on a thread of its own, one trajectory at a time.
 
-    start(traj) begins it on traj, first waiting for a run begun on another trajectory
-    (one begun on traj itself is kept); result(traj) waits for the run and returns its
-    TrackingReport or raises what it raised; ms is the simulation's own wall time (the
-    "tracking" entry of timings_ms, which therefore overlaps "verify"'s); join() waits
-    without raising."""
+    start(traj) begins it on traj, first stopping a run begun on another trajectory (within
+    a chunk of its steps; one begun on traj itself is kept); result(traj) waits for the run
+    and returns its TrackingReport or raises what it raised; ms is the simulation's own
+    wall time (the "tracking" entry of timings_ms, which therefore overlaps "verify"'s);
+    join() waits without raising."""
 
     def __init__(self, robot, options, friction):
         self._robot, self._options, self._friction = robot, options, friction
-        self._thread, self._trajectory = None, None
+        self._thread, self._trajectory, self._stop = None, None, None
 
     def start(self, traj) -> None:
         if self._thread is not None:
             if traj is self._trajectory:
                 return
+            self._stop.set()
             self._thread.join()
-        self._trajectory = traj
+        self._trajectory, self._stop = traj, threading.Event()
         self._report, self._error, self.ms = None, None, 0.0
-        self._thread = threading.Thread(target=self._simulate, args=(traj,), daemon=True,
-                                        name="zenplan-tracking")
+        self._thread = threading.Thread(target=self._simulate, args=(traj, self._stop),
+                                        daemon=True, name="zenplan-tracking")
         self._thread.start()
 
-    def _simulate(self, traj) -> None:
+    def _simulate(self, traj, stop) -> None:
         t0 = time.perf_counter()
         try:
             self._report = simulate_tracking(self._robot.model, self._robot.effort_limit, traj,
-                                             self._options, friction=self._friction)
+                                             self._options, friction=self._friction, stop=stop)
         except BaseException as e:        # re-raised by result(), in the request's thread
             self._error = e
         finally:
