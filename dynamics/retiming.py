@@ -93,8 +93,7 @@ class _ScaledLaw:
     k: float
 
     def __call__(self, t: np.ndarray, order: int) -> np.ndarray | None:
-        out = self.law(np.asarray(t, dtype=np.float64) / self.k, order)
-        return None if out is None else out / self.k ** order
+        return self.values(t, (order,))[0]
 
     def values(self, t: np.ndarray, orders) -> list[np.ndarray | None]:
         found = law_values(self.law, np.asarray(t, dtype=np.float64) / self.k, orders)

@@ -7,9 +7,9 @@ plus the Coulomb term of notes 000), integrated forward with the articulated-bod
 controller (notes 002, ch. 4.2) runs at the same step, its torque held constant over each
 step (zero-order hold) and clipped at the effort limits. The controller may use a
 mismatched model (`TrackingOptions.mass_scale`); the plant always has the true one. The
-whole loop runs in one numba call (`dynamics.kernels.simulate`), a long one in two halves
-on two cores (`dynamics.two_halves`); a model `dynamics.kernels.pack` cannot pack runs the
-same loop in Python over pinocchio.
+loop runs in numba (`dynamics.kernels.simulate`, a chunk of steps a call), a long one in
+two halves on two cores (`dynamics.two_halves`); a model `dynamics.kernels.pack` cannot
+pack runs the same loop in Python over pinocchio.
 """
 
 from __future__ import annotations
@@ -188,9 +188,10 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
         only, no feedforward of M qdd_d or C qd_d, no friction compensation).
       none: u = 0 (the arm falls under gravity).
     The plant and the controller's model are packed once (`dynamics.kernels.pack`) and the
-    whole loop runs in one numba call (a long one in two halves at once, joined where they
-    agree: `dynamics.two_halves`); for a model that cannot be packed the same loop runs
-    over pinocchio's rnea, aba and computeGeneralizedGravity (`_simulate_with_pinocchio`).
+    loop runs in numba, a chunk of steps a call (a long one in two halves at once, joined
+    where they agree: `dynamics.two_halves`); for a model that cannot be packed the same
+    loop runs over pinocchio's rnea, aba and computeGeneralizedGravity
+    (`_simulate_with_pinocchio`).
     """
     options = TrackingOptions() if options is None else options
     if not isinstance(options, TrackingOptions):
@@ -233,10 +234,8 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
         if halves is not None:
             q, _, tau, saturated = two_halves.simulate_in_two(run, q_s[0], qd_s[0], q_d, qd_d,
                                                               steps, halves)
-        elif stop is not None:
-            q, _, tau, saturated = two_halves.simulate_in_chunks(run, q_s[0], qd_s[0], steps)
         else:
-            q, _, tau, saturated = run(0, steps, q_s[0], qd_s[0])
+            q, _, tau, saturated = two_halves.simulate_in_chunks(run, q_s[0], qd_s[0], steps)
     else:
         q, tau, saturated = _simulate_with_pinocchio(
             model, ctrl, controller, q_s[0], qd_s[0], q_d, qd_d, a_d, v_d, hs, kp, kd, viscous,

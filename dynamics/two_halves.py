@@ -78,7 +78,7 @@ def simulate_in_two(run: Run, q0: np.ndarray, v0: np.ndarray, q_ref: np.ndarray,
     (q, qd at instants k0 ... k1, tau and saturated of the steps), restarting exactly (the
     same numbers as one run from the start). q0, v0: the start state; q_ref, v_ref (K+1,
     dof): the reference, whose state at instant m the second half starts from."""
-    published: list[tuple[int, int, tuple]] = []
+    published: list[tuple[int, tuple]] = []        # (last instant, run output) a chunk
     ready = threading.Condition()
     failure: list[BaseException] = []
     stop = threading.Event()             # the caller's half failed: no more chunks needed
@@ -90,7 +90,7 @@ def simulate_in_two(run: Run, q0: np.ndarray, v0: np.ndarray, q_ref: np.ndarray,
                 k1 = min(k + CHUNK, count)
                 out = run(k, k1, q, v)
                 with ready:
-                    published.append((k, k1, out))
+                    published.append((k1, out))
                     ready.notify_all()
                 q, v, k = out[0][-1], out[1][-1], k1
         except BaseException as e:     # re-raised by the caller's thread
@@ -98,7 +98,7 @@ def simulate_in_two(run: Run, q0: np.ndarray, v0: np.ndarray, q_ref: np.ndarray,
                 failure.append(e)
                 ready.notify_all()
 
-    def chunk(i: int) -> tuple[int, int, tuple]:
+    def chunk(i: int) -> tuple[int, tuple]:
         with ready:
             ready.wait_for(lambda: len(published) > i or failure)
             if len(published) > i:
@@ -108,14 +108,14 @@ def simulate_in_two(run: Run, q0: np.ndarray, v0: np.ndarray, q_ref: np.ndarray,
     thread = threading.Thread(target=second_half, daemon=True, name="zenplan-tracking-half")
     thread.start()
     try:
-        first = run(0, m, q0, v0)
+        first = simulate_in_chunks(run, q0, v0, m)
         # (run output, its rows of instants, its rows of steps); row r of a run from
         # instant k0 is instant k0 + r, and its step r goes from instant k0 + r to the next
         pieces = [(first, slice(0, None), slice(0, None))]
         q, v, k, i = first[0][-1], first[1][-1], m, 0
         chunks = len(range(m, count, CHUNK))
         while k < count:
-            _, k1, theirs = chunk(i)
+            k1, theirs = chunk(i)
             mine = run(k, k1, q, v)
             close = ((np.abs(mine[0][1:] - theirs[0][1:]) <= AGREE).all(axis=1)
                      & (np.abs(mine[1][1:] - theirs[1][1:]) <= AGREE).all(axis=1))
@@ -124,7 +124,7 @@ def simulate_in_two(run: Run, q0: np.ndarray, v0: np.ndarray, q_ref: np.ndarray,
                 j = int(agree[0]) + 1
                 pieces += [(mine, slice(1, j + 1), slice(0, j)),
                            (theirs, slice(j + 1, None), slice(j, None))]
-                pieces += [(chunk(n)[2], slice(1, None), slice(0, None))
+                pieces += [(chunk(n)[1], slice(1, None), slice(0, None))
                            for n in range(i + 1, chunks)]
                 break
             pieces.append((mine, slice(1, None), slice(0, None)))
@@ -141,7 +141,7 @@ def simulate_in_chunks(run: Run, q0: np.ndarray, v0: np.ndarray, count: int,
                        chunk: int = 4 * CHUNK) -> tuple[np.ndarray, ...]:
     """`simulate_in_two`'s result for K = count steps on one thread, `chunk` steps a call
     (the same numbers as one call: `run` restarts exactly), so that `run` may stop the
-    simulation between calls by raising."""
+    simulation between calls by raising; also the first half of `simulate_in_two`."""
     pieces, q, v = [], q0, v0
     for k in range(0, count, chunk):
         out = run(k, min(k + chunk, count), q, v)

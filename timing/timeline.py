@@ -59,8 +59,7 @@ class ScaledSegment:
         return self.segment.duration * self.k
 
     def __call__(self, tau: np.ndarray, order: int) -> np.ndarray | None:
-        out = self.segment(tau / self.k, order)
-        return None if out is None else out / self.k ** order
+        return self.values(tau, (order,))[0]
 
     def values(self, tau: np.ndarray, orders) -> list[np.ndarray | None]:
         return [None if out is None else out / self.k ** order
@@ -93,16 +92,7 @@ class Timeline:
                         has_jerk=self.has_jerk)
 
     def __call__(self, t: np.ndarray, order: int) -> np.ndarray | None:
-        if order == 3 and not self.has_jerk:
-            return None
-        t = np.asarray(t, dtype=np.float64)
-        which = self.segment_index(t)
-        out = np.empty((len(t), self.dof))
-        for k in np.unique(which):
-            mask = which == k
-            seg = self.segments[k]
-            out[mask] = seg(np.clip(t[mask] - self.starts[k], 0.0, seg.duration), order)
-        return out
+        return self.values(t, (order,))[0]
 
     def values(self, t: np.ndarray, orders) -> list[np.ndarray | None]:
         """[self(t, k) for k in orders], each segment asked once for all orders (its
@@ -196,7 +186,7 @@ class _ClampedLaw:
     timeline: Timeline
 
     def __call__(self, t: np.ndarray, order: int) -> np.ndarray | None:
-        return self.timeline(np.clip(t, 0.0, self.timeline.duration), order)
+        return self.values(t, (order,))[0]
 
     def values(self, t: np.ndarray, orders) -> list[np.ndarray | None]:
         return self.timeline.values(np.clip(t, 0.0, self.timeline.duration), orders)

@@ -53,11 +53,7 @@ class Trajectory:
 
         Times outside [0, duration] are clamped. None when the law leaves that order undefined.
         """
-        if self.law is None:
-            raise TimingFailed("this trajectory has only samples, no continuous law to evaluate",
-                               field="trajectory")
-        t = np.clip(np.atleast_1d(np.asarray(t, dtype=np.float64)), 0.0, self.duration)
-        return self.law(t, order)
+        return self.values(t, (order,))[0]
 
     def values(self, t, orders=(0, 1, 2, 3)) -> list[np.ndarray | None]:
         """[self(t, k) for k in orders], the law evaluated once for all of them."""
