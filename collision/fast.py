@@ -33,7 +33,8 @@ and every checked pair; anything else is "uncertain" and goes to the exact layer
 Tests descend link -> group -> sphere, and centres are computed only where a test needs them.
 Two shortcuts answer "free" for a whole link or pair before that descent, each proven where
 it is computed: pair clearance tables (`pair_table`) for pairs whose relative pose hangs on
-one or two joints, and, along an edge, gaps carried from state to state (`_run`).
+one or two joints (along an edge, a walk through the table's cells proves whole stretches,
+`_table_walk`), and, along an edge, gaps carried from state to state (`_run`).
 Two more proofs spare the exact layer: a surface point strictly inside an obstacle is a
 certain collision (`_witness`; the edge kernel probes a few states, then stops at the
 first such piece), and a plane between an obstacle and a link's surface points proves them
@@ -318,6 +319,65 @@ def _table_clearance(q, meta, grid, nodes):
 
 
 @_inlined
+def _table_walk(qa, qb, lo, hi, meta, grid, nodes):
+    """How far from lo towards hi (edge parameter of the straight motion qa -> qb) a pair's
+    clearance table (`_table_clearance`) proves the pair apart: hi when it does all the way,
+    else where the first cell whose bound is not positive begins (lo: none), or where the
+    line leaves the table's range.
+
+    The line crosses the table's cells (the points nearest one node); within a cell the
+    bound is the node's clearance less each joint's distance from the node times its slope,
+    a convex function of the edge parameter, so its least value on the line's stretch
+    through the cell is at one of the stretch's ends. A walk of a few dozen cells costs
+    what one sphere test of the pair does, and proves a whole stretch along which a pair
+    close by design (within the spheres' growth) would go to the exact layer piece by piece."""
+    j1, n1, j2, n2 = meta[1], meta[2], meta[3], meta[4]
+    x1, v1 = qa[j1 - 1], qb[j1 - 1] - qa[j1 - 1]
+    x2, v2 = 0.0, 0.0
+    if j2 > 0:
+        x2, v2 = qa[j2 - 1], qb[j2 - 1] - qa[j2 - 1]
+    i1 = min(max(int(np.floor((x1 + lo * v1 - grid[0]) / grid[1] + 0.5)), 0), n1 - 1)
+    if not abs(x1 + lo * v1 - (grid[0] + i1 * grid[1])) <= grid[2]:
+        return lo
+    i2 = 0
+    if j2 > 0:
+        i2 = min(max(int(np.floor((x2 + lo * v2 - grid[3]) / grid[4] + 0.5)), 0), n2 - 1)
+        if not abs(x2 + lo * v2 - (grid[3] + i2 * grid[4])) <= grid[5]:
+            return lo
+    s = lo
+    while True:
+        c1, c2 = grid[0] + i1 * grid[1], grid[3] + i2 * grid[4]
+        t1 = t2 = np.inf                  # where the line leaves the cell along each joint
+        if v1 > 0:
+            t1 = (c1 + grid[2] - x1) / v1
+        elif v1 < 0:
+            t1 = (c1 - grid[2] - x1) / v1
+        if j2 > 0 and v2 > 0:
+            t2 = (c2 + grid[5] - x2) / v2
+        elif j2 > 0 and v2 < 0:
+            t2 = (c2 - grid[5] - x2) / v2
+        t = min(hi, t1, t2)
+        k = meta[5] + i1 * n2 + i2
+        worst = 0.0
+        for u in (s, t):
+            loss = abs(x1 + u * v1 - c1) * nodes[k, 1]
+            if j2 > 0:
+                loss += abs(x2 + u * v2 - c2) * nodes[k, 2]
+            worst = max(worst, loss)
+        if not nodes[k, 0] - worst > 0.0:
+            return s
+        if t >= hi:
+            return hi
+        if t1 <= t:
+            i1 += 1 if v1 > 0 else -1
+        if t2 <= t:
+            i2 += 1 if v2 > 0 else -1
+        if i1 < 0 or i1 >= n1 or (j2 > 0 and (i2 < 0 or i2 >= n2)):
+            return t
+        s = t
+
+
+@_inlined
 def _group_growth(g, dq, sweep, g_below):
     """g_below[g, c]: a bound on how far any point of group g moves per unit of edge
     parameter through the joints deeper than c (column 0: every joint), dq = |qb - qa|."""
@@ -413,14 +473,18 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
     Per state: a pass that stops at the first failure, then, when flags are needed, a pass
     that marks every failure.
 
-    Along an edge, a link (or pair) found clear at s with a gap gamma between its bounding
-    sphere and the world (or between the pair's bounding spheres, or the pair's table
-    bound) stays clear over every piece (s', w') with |s' - s| + w' < gamma / rate, rate =
-    l_below[l, 0] (l_below[a, c] + l_below[b, c] for a pair): from s to any point of that
-    piece its points move by less than gamma (l_below bounds the motion of any point of the
-    link per unit of edge parameter, in every configuration). Such links and pairs are not
-    tested again, and a state none of whose links and pairs needs a test is free without
-    kinematics.
+    Along an edge, a link (or pair) found clear at s with a gap gamma stays clear over every
+    piece (s', w') with |s' - s| + w' < gamma / rate, rate = l_below[l, 0] (l_below[a, c] +
+    l_below[b, c] for a pair): from s to any point of that piece its points move by less
+    than gamma (l_below bounds the motion of any point of the link per unit of edge
+    parameter, in every configuration). gamma is the least gap the test found at s, level by
+    level: from the link's bounding sphere to each obstacle it stays apart from, else from
+    its groups and spheres (between the pair's bounding spheres, else their groups' and
+    spheres', or the pair's table bound), so a link close to an obstacle (a hand in a box)
+    keeps its clearance from piece to piece too. A pair with a clearance table carries the
+    stretch its table walk proves (`_table_walk`, walked again past where one stopped).
+    Such links and pairs are not tested again, and a state none of whose links and pairs
+    needs a test is free without kinematics.
 
     The one compiled function holding the sphere test: called from Python (states_flags,
     edge_uncertain) and linked into state_check and edge_check, each call with the same
@@ -456,6 +520,8 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
     since, reach = np.zeros(L + P), np.empty(L + P)
     reach[:] = -1.0
     rate, held = np.empty(L + P), np.zeros(L + P, dtype=np.bool_)
+    # pairs with a table: the edge parameter from which their next table walk may begin
+    walk_from = np.full(P, -np.inf)
     for l in range(L):
         rate[l] = l_below[l, 0]
     for p in range(P):
@@ -524,28 +590,35 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                             gap = min(gap, _dist(lc, o_cull[o]) - o_cull[o, 3] - l_radius[l])
                         continue
                     d = _obstacle_gap(lc, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d)
-                    gap = min(gap, d - l_radius[l])
                     if d > lr:
+                        gap = min(gap, d - l_radius[l])
                         continue
+                    # the link's gap to o from the groups and spheres that clear it
+                    near = np.inf
                     _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters, lstamp,
                                 l, state)
                     for g in range(l_gfirst[l], l_glast[l]):
                         _growth_once(g, dq, sweep, g_below, gready)
                         grow = w * g_below[g, 0]
-                        if _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
-                                         cap_r, hs_n, hs_d) > g_radius[g] + grow:
+                        dg = _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
+                                           cap_r, hs_n, hs_d)
+                        if dg > g_radius[g] + grow:
+                            near = min(near, dg - g_radius[g])
                             continue
                         _place_once(T, l_joint[l], g_first[g], g_last[g], s_local, centers, gstamp,
                                     g, state)
                         for s in range(g_first[g], g_last[g]):
-                            if _obstacle_gap(centers[s], o, B, C, box_c, box_r, box_h, cap_a,
-                                             cap_b, cap_r, hs_n, hs_d) <= s_radius[s] + grow:
+                            ds = _obstacle_gap(centers[s], o, B, C, box_c, box_r, box_h, cap_a,
+                                               cap_b, cap_r, hs_n, hs_d)
+                            if ds <= s_radius[s] + grow:
                                 touch = True
                                 break
+                            near = min(near, ds - s_radius[s])
                         if touch:
                             break
                     if touch:
                         break
+                    gap = min(gap, max(near, d - l_radius[l]))
                 if touch:
                     free, lasting = False, False
                     if not all_failures:
@@ -566,27 +639,50 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                             reach[L + p] = _reach(_dist(lcenters[la], lcenters[lb]) - l_radius[la]
                                                   - l_radius[lb], rate[L + p])
                         continue
+                    if t_meta[p, 0] and coherent and s_par - w >= walk_from[p]:
+                        # the stretch ahead the table proves (see _table_walk), past the
+                        # edge's end by a piece (a piece is held strictly within a stretch)
+                        lo = s_par - w
+                        r = _table_walk(qa, qb, lo, 1.0 + 2 * w, t_meta[p], t_grid[p], t_nodes)
+                        walk_from[p] = r if r > lo else s_par + w
+                        if r > lo:
+                            since[L + p], reach[L + p] = (lo + r) / 2, (r - lo) / 2
+                            if r >= s_par + w:
+                                continue
+                    pgap = -np.inf
                     if t_meta[p, 0]:
                         bound = _table_clearance(q, t_meta[p], t_grid[p], t_nodes)
                         if bound > grow_a + grow_b:
                             if coherent:
                                 since[L + p], reach[L + p] = s_par, _reach(bound, rate[L + p])
                             continue
+                        pgap = bound
                     for l in (la, lb):
                         _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters,
                                     lstamp, l, state)
                     touch = False
+                    near = np.inf
                     for ga in range(l_gfirst[la], l_glast[la]):
                         _growth_once(ga, dq, sweep, g_below, gready)
                         wa = w * g_below[ga, c]
                         rga = g_radius[ga] + wa
-                        if _apart(gcenters[ga], lcenters[lb], rga + reach_b):
+                        if coherent:
+                            dab = _dist(gcenters[ga], lcenters[lb])
+                            if dab > rga + reach_b:
+                                near = min(near, dab - g_radius[ga] - l_radius[lb])
+                                continue
+                        elif _apart(gcenters[ga], lcenters[lb], rga + reach_b):
                             continue
                         for gb in range(l_gfirst[lb], l_glast[lb]):
                             _growth_once(gb, dq, sweep, g_below, gready)
                             wb = w * g_below[gb, c]
                             rgb = g_radius[gb] + wb
-                            if _apart(gcenters[ga], gcenters[gb], rga + rgb):
+                            if coherent:
+                                dab = _dist(gcenters[ga], gcenters[gb])
+                                if dab > rga + rgb:
+                                    near = min(near, dab - g_radius[ga] - g_radius[gb])
+                                    continue
+                            elif _apart(gcenters[ga], gcenters[gb], rga + rgb):
                                 continue
                             _place_once(T, l_joint[la], g_first[ga], g_last[ga], s_local, centers,
                                         gstamp, ga, state)
@@ -594,7 +690,12 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                                         gstamp, gb, state)
                             for sa in range(g_first[ga], g_last[ga]):
                                 ra = s_radius[sa] + wa
-                                if _apart(centers[sa], gcenters[gb], ra + rgb):
+                                if coherent:
+                                    dab = _dist(centers[sa], gcenters[gb])
+                                    if dab > ra + rgb:
+                                        near = min(near, dab - s_radius[sa] - g_radius[gb])
+                                        continue
+                                elif _apart(centers[sa], gcenters[gb], ra + rgb):
                                     continue
                                 for sb in range(g_first[gb], g_last[gb]):
                                     if not _apart(centers[sa], centers[sb], ra + s_radius[sb] + wb):
@@ -602,12 +703,17 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                                         lasting &= not _apart(centers[sa], centers[sb],
                                                               s_radius[sa] + s_radius[sb])
                                         break
+                                    if coherent:
+                                        near = min(near, _dist(centers[sa], centers[sb])
+                                                   - s_radius[sa] - s_radius[sb])
                                 if touch:
                                     break
                             if touch:
                                 break
                         if touch:
                             break
+                    if not touch and coherent:
+                        since[L + p], reach[L + p] = s_par, _reach(max(near, pgap), rate[L + p])
                     if touch:
                         free = False
                         if not all_failures:

@@ -1,3 +1,6 @@
+from pathlib import Path
+
+import fcl
 import numpy as np
 import pytest
 
@@ -169,3 +172,122 @@ def test_a_pair_close_by_design_is_cleared_by_the_fast_layer_and_edges_stay_exac
             assert not dense.path_collides(np.array([qa, qb]), 1e-3), (qa, qb)
         outcomes.append(ok)
     assert 5 < sum(outcomes) < len(outcomes) - 5
+
+
+def _close_world(tmp_path, urdf: str = CLOSE_URDF):
+    (tmp_path / "close.urdf").write_text(urdf)
+    (tmp_path / "w.toml").write_text('[robot]\nurdf = "close.urdf"\nacceleration_limits = [1.0, 1.0, 1.0]\n')
+    return load_world(str(tmp_path / "w.toml"))
+
+
+def _packed(checker, name: str) -> np.ndarray:
+    """Field `name` of the checker's packed sphere model (fast.pack), as an array."""
+    floats, ints = checker._args
+    k, ndim, is_int = fast._FIELD_LAYOUT[name]
+    offset, *shape = (int(x) for x in ints[4 * k: 4 * k + 4])
+    shape = shape[:ndim]
+    return (ints if is_int else floats)[offset: offset + int(np.prod(shape))].reshape(shape)
+
+
+def _base_link1_table(checker):
+    """(pair index, meta, grid, nodes) of the close robot's base/link1 clearance table."""
+    names = [b.name for b in checker.bodies]
+    p = checker.checked_pairs.index(tuple(sorted((names.index("base"), names.index("link1")))))
+    meta = _packed(checker, "t_meta")[p]
+    assert meta[0] == 1, "the pair close by design has a clearance table"
+    return p, meta, _packed(checker, "t_grid")[p], _packed(checker, "t_nodes")
+
+
+def test_a_table_walk_proves_only_stretches_along_which_the_pair_is_apart(tmp_path):
+    """fast._table_walk on random lines through the close pair's table (base and link1,
+    5 mm apart by design, with a bump they hit): every state of the stretch a walk proves
+    has the table's pointwise bound above 0 and the pair's exact distance (independent FCL)
+    above 0; and walks prove most short lines whole, not just a start."""
+    world = _close_world(tmp_path)
+    checker = CollisionChecker(world)
+    _, meta, grid, nodes = _base_link1_table(checker)
+    dense = DenseChecker(world)
+    base = [dense.objects[k] for k, link in enumerate(dense.links) if link == "base"]
+    link1 = [dense.objects[k] for k, link in enumerate(dense.links) if link == "link1"]
+    lower, upper = world.robot.lower, world.robot.upper
+    rng = np.random.default_rng(11)
+    whole = 0
+    for k in range(120):
+        qa = rng.uniform(lower, upper)
+        qb = rng.uniform(lower, upper) if k % 2 else np.clip(qa + rng.uniform(-0.3, 0.3, 3),
+                                                              lower, upper)
+        r = fast._table_walk(qa, qb, 0.0, 1.0, meta, grid, nodes)
+        assert 0.0 <= r <= 1.0
+        whole += r == 1.0 and k % 2 == 0
+        for s in np.linspace(0.0, r, 40, endpoint=r == 1.0) if r > 0 else ():
+            q = qa + s * (qb - qa)
+            assert fast._table_clearance(q, meta, grid, nodes) > 0, (qa, qb, s)
+            dense._place(q)
+            assert min(fcl.distance(a, b, fcl.DistanceRequest(), fcl.DistanceResult())
+                       for a in base for b in link1) > 0, (qa, qb, s)
+    assert whole >= 35           # of 60 short lines (measured: 146 of 200)
+
+
+def test_the_sphere_pass_carries_a_table_walk_along_an_edge(tmp_path):
+    """With link2 raised clear of the base, only the base/link1 pair is close by design:
+    its spheres touch the base's wherever link1 goes, so without the table walk the sphere
+    pass leaves every piece of an edge to the exact layer for that pair (the table bound at
+    a piece is within the spheres' growth over it). Along edges whose walk proves the pair
+    apart end to end, no piece the pass leaves is flagged for it; and every edge the pass
+    alone calls free is free under independent FCL every 1 mrad."""
+    world = _close_world(tmp_path, CLOSE_URDF.replace('<origin xyz="0.6 0 0.065"/>',
+                                                      '<origin xyz="0.6 0 0.4"/>'))
+    checker = CollisionChecker(world)
+    p, meta, grid, nodes = _base_link1_table(checker)
+    column = len(checker.bodies) + p
+    dense = DenseChecker(world)
+    rng = np.random.default_rng(7)
+    Q = rng.uniform(world.robot.lower, world.robot.upper, (400, 3))
+    free = Q[checker.check_states(Q)]
+    proven = cleared = 0
+    for qa, qb in zip(free[:80], free[1:81]):
+        qa, qb = qa.copy(), qb.copy()
+        count = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution,
+                                False, checker._sweep, *checker._args, checker._pieces,
+                                checker._piece_flags)
+        half = 0.5 / max(int(np.ceil(np.abs(qb - qa).max() / checker.resolution)), 1)
+        # as the pass walks: from its first piece's start to a piece past the edge's end
+        if fast._table_walk(qa, qb, -half, 1.0 + 2 * half, meta, grid, nodes) == 1.0 + 2 * half:
+            proven += 1
+            assert not checker._piece_flags[:max(count, 0), column].any(), (qa, qb)
+        if count == 0:
+            cleared += 1
+            assert not dense.path_collides(np.array([qa, qb]), 1e-3), (qa, qb)
+    assert proven >= 20 and cleared >= 20
+
+
+def test_gaps_carried_from_groups_and_spheres_keep_thin_obstacles_found(tmp_path):
+    """The sphere pass carries a link's clearance from piece to piece also when only its
+    groups or spheres clear an obstacle its bounding sphere reaches (fast._run). With one
+    4 mm plate that the planar arm's links sweep through, every edge the pass alone calls
+    free is free under independent FCL every 1 mrad (a carried gap 10 m too large, from
+    the groups or the spheres, clears 18 colliding edges here)."""
+    (tmp_path / "w.toml").write_text(
+        '[robot]\nurdf = "%s"\nacceleration_limits = [5.0, 5.0]\n'
+        '[[obstacles]]\nname = "plate"\ntype = "box"\nsize = [0.6, 0.6, 0.004]\n'
+        'xyz = [1.2, 0.0, 0.6]\nrpy = [0.0, 0.3, 0.0]\n'
+        % (Path(__file__).parents[1] / "worlds" / "data" / "planar2r.urdf"))
+    world = load_world(str(tmp_path / "w.toml"))
+    checker = CollisionChecker(world)
+    dense = DenseChecker(world)
+    rng = np.random.default_rng(4)
+    Q = rng.uniform(world.robot.lower, world.robot.upper, (2000, 2))
+    free = Q[checker.check_states(Q)]
+    cleared = colliding = 0
+    for qa in free[:400]:
+        qa = qa.copy()
+        qb = np.clip(qa + rng.uniform(-0.4, 0.4, 2), world.robot.lower, world.robot.upper)
+        collides = dense.path_collides(np.array([qa, qb]), 1e-3)
+        colliding += collides
+        count = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution,
+                                False, checker._sweep, *checker._args, checker._pieces,
+                                checker._piece_flags)
+        if count == 0:
+            cleared += 1
+            assert not collides, (qa, qb)
+    assert cleared > 300 and colliding > 0
