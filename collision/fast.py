@@ -231,6 +231,20 @@ def _apart(a, b, r):
 
 
 @_inlined
+def _clears(a, b, grown, ra, rb, coherent, near):
+    """(apart, near): whether the spheres at a and b are farther apart than grown (their
+    grown radii's sum), and near lowered to their gap |a - b| - ra - rb when they are, the
+    gap an edge's pieces carry (computed only when coherent; else the square root is
+    spared)."""
+    if coherent:
+        d = _dist(a, b)
+        if d > grown:
+            return True, min(near, d - ra - rb)
+        return False, near
+    return _apart(a, b, grown), near
+
+
+@_inlined
 def _place(T, j, local, out):
     x, y, z = local[0], local[1], local[2]
     for k in range(3):
@@ -327,7 +341,7 @@ def _table_walk(qa, qb, lo, hi, meta, grid, nodes):
 
     The line crosses the table's cells (the points nearest one node); within a cell the
     bound is the node's clearance less each joint's distance from the node times its slope,
-    a convex function of the edge parameter, so its least value on the line's stretch
+    a loss convex in the edge parameter, so the bound's least value on the line's stretch
     through the cell is at one of the stretch's ends. A walk of a few dozen cells costs
     what one sphere test of the pair does, and proves a whole stretch along which a pair
     close by design (within the spheres' growth) would go to the exact layer piece by piece."""
@@ -666,23 +680,17 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                         _growth_once(ga, dq, sweep, g_below, gready)
                         wa = w * g_below[ga, c]
                         rga = g_radius[ga] + wa
-                        if coherent:
-                            dab = _dist(gcenters[ga], lcenters[lb])
-                            if dab > rga + reach_b:
-                                near = min(near, dab - g_radius[ga] - l_radius[lb])
-                                continue
-                        elif _apart(gcenters[ga], lcenters[lb], rga + reach_b):
+                        apart, near = _clears(gcenters[ga], lcenters[lb], rga + reach_b,
+                                              g_radius[ga], l_radius[lb], coherent, near)
+                        if apart:
                             continue
                         for gb in range(l_gfirst[lb], l_glast[lb]):
                             _growth_once(gb, dq, sweep, g_below, gready)
                             wb = w * g_below[gb, c]
                             rgb = g_radius[gb] + wb
-                            if coherent:
-                                dab = _dist(gcenters[ga], gcenters[gb])
-                                if dab > rga + rgb:
-                                    near = min(near, dab - g_radius[ga] - g_radius[gb])
-                                    continue
-                            elif _apart(gcenters[ga], gcenters[gb], rga + rgb):
+                            apart, near = _clears(gcenters[ga], gcenters[gb], rga + rgb,
+                                                  g_radius[ga], g_radius[gb], coherent, near)
+                            if apart:
                                 continue
                             _place_once(T, l_joint[la], g_first[ga], g_last[ga], s_local, centers,
                                         gstamp, ga, state)
@@ -690,12 +698,9 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                                         gstamp, gb, state)
                             for sa in range(g_first[ga], g_last[ga]):
                                 ra = s_radius[sa] + wa
-                                if coherent:
-                                    dab = _dist(centers[sa], gcenters[gb])
-                                    if dab > ra + rgb:
-                                        near = min(near, dab - s_radius[sa] - g_radius[gb])
-                                        continue
-                                elif _apart(centers[sa], gcenters[gb], ra + rgb):
+                                apart, near = _clears(centers[sa], gcenters[gb], ra + rgb,
+                                                      s_radius[sa], g_radius[gb], coherent, near)
+                                if apart:
                                     continue
                                 for sb in range(g_first[gb], g_last[gb]):
                                     if not _apart(centers[sa], centers[sb], ra + s_radius[sb] + wb):
