@@ -291,3 +291,40 @@ def test_gaps_carried_from_groups_and_spheres_keep_thin_obstacles_found(tmp_path
             cleared += 1
             assert not collides, (qa, qb)
     assert cleared > 300 and colliding > 0
+
+
+@pytest.mark.parametrize("joints", [1, 2])
+def test_a_table_walk_stops_only_where_the_tables_bound_fails(joints):
+    """fast._table_walk on random tables of one and two joints (nodes' clearances around
+    zero, random slopes) against the table's own pointwise bound (fast._table_clearance),
+    on lines that may leave the table's range: the bound is positive all along the stretch
+    a walk proves, and where a walk stops, the bound fails (or the table ends) within the
+    next cell along the line."""
+    rng = np.random.default_rng(joints)
+    n1, n2 = 21, (15 if joints == 2 else 1)
+    meta = np.array([1, 1, n1, 2 if joints == 2 else 0, n2, 0])
+    grid = np.array([-1.0, 0.1, 0.05, -0.7, 0.1, 0.05] if joints == 2 else [-1.0, 0.1, 0.05, 0, 0, 0])
+    whole = stopped = 0
+    for _ in range(40):
+        clearance = rng.uniform(0.004, 0.03, n1 * n2)
+        clearance[rng.random(n1 * n2) < 0.02] = -0.001           # a few nodes in contact
+        nodes = np.column_stack([clearance, rng.uniform(0.0, 0.1, n1 * n2),
+                                 rng.uniform(0.0, 0.1, n1 * n2) if joints == 2 else np.zeros(n1 * n2)])
+        for _ in range(10):
+            qa, qb = rng.uniform(-1.2, 1.2, 3), rng.uniform(-1.2, 1.2, 3)
+            r = fast._table_walk(qa, qb, 0.0, 1.0, meta, grid, nodes)
+            assert 0.0 <= r <= 1.0
+
+            def bound(s):
+                return fast._table_clearance(qa + s * (qb - qa), meta, grid, nodes)
+
+            if r > 0:
+                assert all(bound(s) > 0 for s in np.linspace(0.0, r, 200, endpoint=r == 1.0))
+            if r == 1.0:
+                whole += 1
+                continue
+            stopped += 1
+            speed = np.abs((qb - qa)[:joints]).max()
+            ahead = np.linspace(r, min(1.0, r + 0.1 / speed), 400)    # a cell along the line
+            assert min(bound(s) for s in ahead) <= 1e-4, (qa, qb, r)
+    assert whole > 30 and stopped > 100
