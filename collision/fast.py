@@ -318,18 +318,26 @@ def _table_clearance(q, meta, grid, nodes):
     (`pair_table`) or of its geometries (a table from convex pieces, pieces.pair_table), so
     on the distance of its geometries either way; -inf when q is outside the table's range."""
     j1, n1, j2, n2 = meta[1], meta[2], meta[3], meta[4]
-    i1 = min(max(int(np.floor((q[j1 - 1] - grid[0]) / grid[1] + 0.5)), 0), n1 - 1)
-    d1 = abs(q[j1 - 1] - (grid[0] + i1 * grid[1]))
-    if not d1 <= grid[2]:
+    i1 = _nearest_node(q[j1 - 1], grid[0], grid[1], grid[2], n1)
+    if i1 < 0:
         return -np.inf
+    d1 = abs(q[j1 - 1] - (grid[0] + i1 * grid[1]))
     i2, d2 = 0, 0.0
     if j2 > 0:
-        i2 = min(max(int(np.floor((q[j2 - 1] - grid[3]) / grid[4] + 0.5)), 0), n2 - 1)
-        d2 = abs(q[j2 - 1] - (grid[3] + i2 * grid[4]))
-        if not d2 <= grid[5]:
+        i2 = _nearest_node(q[j2 - 1], grid[3], grid[4], grid[5], n2)
+        if i2 < 0:
             return -np.inf
+        d2 = abs(q[j2 - 1] - (grid[3] + i2 * grid[4]))
     k = meta[5] + i1 * n2 + i2
     return nodes[k, 0] - d1 * nodes[k, 1] - d2 * nodes[k, 2]
+
+
+@_inlined
+def _nearest_node(x, first, spacing, half, n):
+    """Index of the table node nearest x along one joint (nodes first + i spacing, i < n),
+    -1 when x is farther than `half` from it (outside the table's range; NaN too)."""
+    i = min(max(int(np.floor((x - first) / spacing + 0.5)), 0), n - 1)
+    return i if abs(x - (first + i * spacing)) <= half else -1
 
 
 @_inlined
@@ -350,14 +358,10 @@ def _table_walk(qa, qb, lo, hi, meta, grid, nodes):
     x2, v2 = 0.0, 0.0
     if j2 > 0:
         x2, v2 = qa[j2 - 1], qb[j2 - 1] - qa[j2 - 1]
-    i1 = min(max(int(np.floor((x1 + lo * v1 - grid[0]) / grid[1] + 0.5)), 0), n1 - 1)
-    if not abs(x1 + lo * v1 - (grid[0] + i1 * grid[1])) <= grid[2]:
+    i1 = _nearest_node(x1 + lo * v1, grid[0], grid[1], grid[2], n1)
+    i2 = _nearest_node(x2 + lo * v2, grid[3], grid[4], grid[5], n2) if j2 > 0 else 0
+    if i1 < 0 or i2 < 0:
         return lo
-    i2 = 0
-    if j2 > 0:
-        i2 = min(max(int(np.floor((x2 + lo * v2 - grid[3]) / grid[4] + 0.5)), 0), n2 - 1)
-        if not abs(x2 + lo * v2 - (grid[3] + i2 * grid[4])) <= grid[5]:
-            return lo
     s = lo
     while True:
         c1, c2 = grid[0] + i1 * grid[1], grid[3] + i2 * grid[4]
@@ -703,14 +707,14 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                                 if apart:
                                     continue
                                 for sb in range(g_first[gb], g_last[gb]):
-                                    if not _apart(centers[sa], centers[sb], ra + s_radius[sb] + wb):
+                                    apart, near = _clears(centers[sa], centers[sb],
+                                                          ra + s_radius[sb] + wb, s_radius[sa],
+                                                          s_radius[sb], coherent, near)
+                                    if not apart:
                                         touch = True
                                         lasting &= not _apart(centers[sa], centers[sb],
                                                               s_radius[sa] + s_radius[sb])
                                         break
-                                    if coherent:
-                                        near = min(near, _dist(centers[sa], centers[sb])
-                                                   - s_radius[sa] - s_radius[sb])
                                 if touch:
                                     break
                             if touch:
@@ -829,16 +833,19 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, floats, ints):
     n = piece_s.shape[0]
     stack_s, stack_w = np.empty(n + 4096), np.empty(n + 4096)
     stack_s[:n], stack_w[:n] = piece_s[::-1], piece_w[::-1]       # popped from the end
-    width = _field_rows(ints, "l_joint") + _field_rows(ints, "pairs")
+    width = len(unpacked(floats, ints, "l_joint")) + len(unpacked(floats, ints, "pairs"))
     count, out, flags = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n, min_step,
                              sweep, floats, ints, np.empty((256, 2)),
                              np.zeros((256, width), dtype=np.uint8), False)
     return _merged(out[:count], flags[:count])
 
 
-def _field_rows(ints: np.ndarray, name: str) -> int:
-    """The first dimension of packed field `name`, from pack's header."""
-    return int(ints[4 * _FIELD_LAYOUT[name][0] + 1])
+def unpacked(floats: np.ndarray, ints: np.ndarray, name: str) -> np.ndarray:
+    """Packed field `name` (see `pack`) as a view in its shape, from Python (the kernels'
+    `_fields` does this in numba)."""
+    k, ndim, is_int = _FIELD_LAYOUT[name]
+    offset, *shape = (int(x) for x in ints[4 * k: 4 * k + 1 + ndim])
+    return (ints if is_int else floats)[offset: offset + int(np.prod(shape))].reshape(shape)
 
 
 @njit(cache=True)

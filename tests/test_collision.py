@@ -142,6 +142,12 @@ CLOSE_URDF = f"""<robot name="close">
 </robot>"""
 
 
+def _close_world(tmp_path, urdf: str = CLOSE_URDF):
+    (tmp_path / "close.urdf").write_text(urdf)
+    (tmp_path / "w.toml").write_text('[robot]\nurdf = "close.urdf"\nacceleration_limits = [1.0, 1.0, 1.0]\n')
+    return load_world(str(tmp_path / "w.toml"))
+
+
 def test_a_pair_close_by_design_is_cleared_by_the_fast_layer_and_edges_stay_exact(tmp_path):
     """link1 (two joints from the base, as a UR arm's upper arm) sweeps its inner part 5 mm
     above the base plate in every configuration, and hits a bump on the plate near
@@ -149,9 +155,7 @@ def test_a_pair_close_by_design_is_cleared_by_the_fast_layer_and_edges_stay_exac
     more than 5 mm, so only the pair's clearance table from convex pieces lets the sphere
     layer clear that pair without the exact one (TABLE_WEAK = 1 turns it off: this test
     then fails); states and edges agree with independent FCL checked every 1 mrad."""
-    (tmp_path / "close.urdf").write_text(CLOSE_URDF)
-    (tmp_path / "w.toml").write_text('[robot]\nurdf = "close.urdf"\nacceleration_limits = [1.0, 1.0, 1.0]\n')
-    world = load_world(str(tmp_path / "w.toml"))
+    world = _close_world(tmp_path)
     checker = CollisionChecker(world)
     dense = DenseChecker(world)
     names = [b.name for b in checker.bodies]
@@ -174,28 +178,14 @@ def test_a_pair_close_by_design_is_cleared_by_the_fast_layer_and_edges_stay_exac
     assert 5 < sum(outcomes) < len(outcomes) - 5
 
 
-def _close_world(tmp_path, urdf: str = CLOSE_URDF):
-    (tmp_path / "close.urdf").write_text(urdf)
-    (tmp_path / "w.toml").write_text('[robot]\nurdf = "close.urdf"\nacceleration_limits = [1.0, 1.0, 1.0]\n')
-    return load_world(str(tmp_path / "w.toml"))
-
-
-def _packed(checker, name: str) -> np.ndarray:
-    """Field `name` of the checker's packed sphere model (fast.pack), as an array."""
-    floats, ints = checker._args
-    k, ndim, is_int = fast._FIELD_LAYOUT[name]
-    offset, *shape = (int(x) for x in ints[4 * k: 4 * k + 4])
-    shape = shape[:ndim]
-    return (ints if is_int else floats)[offset: offset + int(np.prod(shape))].reshape(shape)
-
-
 def _base_link1_table(checker):
     """(pair index, meta, grid, nodes) of the close robot's base/link1 clearance table."""
     names = [b.name for b in checker.bodies]
     p = checker.checked_pairs.index(tuple(sorted((names.index("base"), names.index("link1")))))
-    meta = _packed(checker, "t_meta")[p]
-    assert meta[0] == 1, "the pair close by design has a clearance table"
-    return p, meta, _packed(checker, "t_grid")[p], _packed(checker, "t_nodes")
+    meta, grid, nodes = (fast.unpacked(*checker._args, name)
+                         for name in ("t_meta", "t_grid", "t_nodes"))
+    assert meta[p, 0] == 1, "the pair close by design has a clearance table"
+    return p, meta[p], grid[p], nodes
 
 
 def test_a_table_walk_proves_only_stretches_along_which_the_pair_is_apart(tmp_path):
@@ -303,13 +293,14 @@ def test_a_table_walk_stops_only_where_the_tables_bound_fails(joints):
     rng = np.random.default_rng(joints)
     n1, n2 = 21, (15 if joints == 2 else 1)
     meta = np.array([1, 1, n1, 2 if joints == 2 else 0, n2, 0])
-    grid = np.array([-1.0, 0.1, 0.05, -0.7, 0.1, 0.05] if joints == 2 else [-1.0, 0.1, 0.05, 0, 0, 0])
+    grid = np.array([-1.0, 0.1, 0.05] + ([-0.7, 0.1, 0.05] if joints == 2 else [0, 0, 0]))
     whole = stopped = 0
     for _ in range(40):
         clearance = rng.uniform(0.004, 0.03, n1 * n2)
         clearance[rng.random(n1 * n2) < 0.02] = -0.001           # a few nodes in contact
-        nodes = np.column_stack([clearance, rng.uniform(0.0, 0.1, n1 * n2),
-                                 rng.uniform(0.0, 0.1, n1 * n2) if joints == 2 else np.zeros(n1 * n2)])
+        slope1 = rng.uniform(0.0, 0.1, n1 * n2)
+        slope2 = rng.uniform(0.0, 0.1, n1 * n2) if joints == 2 else np.zeros(n1 * n2)
+        nodes = np.column_stack([clearance, slope1, slope2])
         for _ in range(10):
             qa, qb = rng.uniform(-1.2, 1.2, 3), rng.uniform(-1.2, 1.2, 3)
             r = fast._table_walk(qa, qb, 0.0, 1.0, meta, grid, nodes)
