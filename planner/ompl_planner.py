@@ -175,7 +175,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
 
     goals = np.atleast_2d(goals)
     first_solution = spec.optimizing and options.stop_on_first_solution
-    pdef = _problem(si, spec, [start], goals, first_solution)
+    pdef, reverse = _problem(si, spec, [start], goals, first_solution)
     planner.setProblemDefinition(pdef)
     planner.setup()
 
@@ -200,8 +200,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
         # a new query (not every planner resumes a stopped solve): the escapes' ends as
         # extra starts and goals, the goals' first (RRT-Connect adds a further goal state
         # only once its goal tree has grown, which a confined goal's tree hardly does)
-        pdef = _problem(si, spec, [start, *(e[-1] for e in escapes[0])],
-                        [*(e[-1] for e in escapes[1]), *goals], first_solution)
+        pdef, reverse = _problem(si, spec, [start, *(e[-1] for e in escapes[0])],
+                                 [*(e[-1] for e in escapes[1]), *goals], first_solution)
         if spec.multi_query:
             planner.clearQuery()        # the roadmap stays
         else:
@@ -218,6 +218,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
         raise PlanningFailed(f"{options.type} stopped without a solution: {status.asString()}")
 
     path = pdef.getSolutionPath()
+    if reverse:
+        path.reverse()
     used = _splice_escapes(si, path, dof, *escapes)
     if escape_stats:
         escape_stats["escapes_used"] = used
@@ -266,12 +268,21 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
 
 
 def _problem(si: ob.SpaceInformation, spec, starts, goals,
-             first_solution: bool = False) -> ob.ProblemDefinition:
-    """A query from the start states (the first is the request's) to any of the goals; an
-    optimizing planner's objective is met by any path when `first_solution` (OMPL's way
-    to stop RRT*, PRM* and the like at their first solution: they report solutions to the
-    problem only when solve returns, so the exact-solution condition alone waits for the
-    time limit)."""
+             first_solution: bool = False) -> tuple[ob.ProblemDefinition, bool]:
+    """A query from the start states (the first is the request's) to any of the goals, and
+    whether it is posed reversed; an optimizing planner's objective is met by any path when
+    `first_solution` (OMPL's way to stop RRT*, PRM* and the like at their first solution:
+    they report solutions to the problem only when solve returns, so the exact-solution
+    condition alone waits for the time limit).
+
+    A planner that takes goal states after the first on a thread of its own
+    (spec.goals_on_thread: PRM, PRM*) would wait there for the interpreter lock that solve
+    holds, for ever; it takes every start state before that thread begins. So a query with
+    several goals goes to it reversed, from the goals to the request's start alone (start
+    states of escapes dropped), and its solution path is to be reversed."""
+    reverse = spec.goals_on_thread and len(goals) > 1
+    if reverse:
+        starts, goals = goals, starts[:1]
     pdef = ob.ProblemDefinition(si)
     for q in starts:
         pdef.addStartState(_state(si, q))
@@ -287,7 +298,7 @@ def _problem(si: ob.SpaceInformation, spec, starts, goals,
         if first_solution:
             objective.setCostThreshold(ob.Cost(math.inf))
         pdef.setOptimizationObjective(objective)
-    return pdef
+    return pdef, reverse
 
 
 def _solve(planner, pdef, spec, options: PlannerOptions, deadline: float,

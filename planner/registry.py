@@ -13,14 +13,20 @@ from dataclasses import dataclass, field
 class PlannerSpec:
     """An OMPL planner: its class name, whether it optimizes path length (and then uses its
     whole time limit unless told to stop on the first solution), its parameters as
-    {request name: (OMPL setter, type)}, whether its roadmap serves many queries, and the
-    parameter values zenplan sets where OMPL's defaults serve arms badly."""
+    {request name: (OMPL setter, type)}, whether its roadmap serves many queries, the
+    parameter values zenplan sets where OMPL's defaults serve arms badly, and whether it
+    takes goal states after the first on a thread of its own (`goals_on_thread`: PRM and
+    PRM* check them there, through zenplan's Python validity and motion callbacks, which
+    wait for the interpreter lock that `solve` holds on the calling thread: a query with
+    several goals would never end, so it is posed the other way round, see
+    planner/ompl_planner.py `_problem`)."""
 
     ompl_class: str
     optimizing: bool
     params: dict[str, tuple[str, type]]
     multi_query: bool = False
     defaults: dict[str, float] = field(default_factory=dict)
+    goals_on_thread: bool = False
 
     @property
     def cls(self):
@@ -42,8 +48,8 @@ _KPIECE = {**_RANGE, "border_fraction": ("setBorderFraction", float),
 
 PLANNERS: dict[str, PlannerSpec] = {
     "prm": PlannerSpec("PRM", False, {"max_nearest_neighbors": ("setMaxNearestNeighbors", int)},
-                       multi_query=True),
-    "prmstar": PlannerSpec("PRMstar", True, {}, multi_query=True),
+                       multi_query=True, goals_on_thread=True),
+    "prmstar": PlannerSpec("PRMstar", True, {}, multi_query=True, goals_on_thread=True),
     "rrt": PlannerSpec("RRT", False, {**_RANGE, **_GOAL_BIAS}),
     # OMPL's range, a fifth of the joint space's extent (2.6 rad on the Panda), makes long
     # extensions that mostly collide in clutter (95th percentile of planning time on the 300

@@ -126,6 +126,51 @@ def test_goal_sets_reach_one_of_their_states(world):
     assert not DenseChecker(world).path_collides(result.path, DENSE_STEP)
 
 
+# plans from planar2r_wall's start to a set of two goals with every OMPL planner, printing
+# per planner the goal index the path ends at and the path (JSON); run in a child process
+GOAL_SET_SCRIPT = """
+import json, sys
+import numpy as np
+from zenplan.collision import CollisionChecker
+from zenplan.planner import PlannerOptions, plan
+from zenplan.planner.registry import PLANNERS
+from zenplan.worlds import load_world
+world = load_world("planar2r_wall")
+checker = CollisionChecker(world)
+goals = np.array([world.configurations["goal"], world.configurations["folded"]])
+for planner_type in sorted(PLANNERS):
+    result = plan(checker, world.configurations["start"], goals, PlannerOptions(
+        type=planner_type, seed=5, time_limit=1.0, stop_on_first_solution=True))
+    ends = [k for k, g in enumerate(goals) if np.array_equal(result.path[-1], g)]
+    print(json.dumps({"planner": planner_type, "ends": ends, "path": result.path.tolist()}),
+          flush=True)
+"""
+
+
+def test_every_planner_reaches_one_of_a_goal_set(world):
+    """PRM and PRM* take goal states after the first on a search thread of their own, where
+    zenplan's Python validity and motion callbacks would wait for ever for the interpreter
+    lock that solve holds (planner/ompl_planner.py `_problem` poses such a query reversed).
+    Every planner must end at one of the goals, on a free path, within its time limit; in a
+    child process, so that a deadlock fails this test instead of hanging the suite."""
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", GOAL_SET_SCRIPT], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr[-2000:]
+    rows = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [row["planner"] for row in rows] == sorted(PLANNERS)
+    start = world.configurations["start"]
+    dense = DenseChecker(world)
+    for row in rows:
+        path = np.array(row["path"])
+        assert len(row["ends"]) == 1, row["planner"]
+        np.testing.assert_array_equal(path[0], start)
+        assert not dense.path_collides(path, DENSE_STEP), row["planner"]
+
+
 def test_prm_reuses_and_grows_its_roadmap_across_queries(world):
     from zenplan.planner import RoadmapCache
 
