@@ -76,7 +76,7 @@ def measure(name: str, request: dict, repeats: int) -> dict | None:
     if response.status.value != "SUCCESS":
         print(f"{name}: {response.status.value} {response.message}")
         return None
-    world, _, _ = load_problem(zenplan.parse_request(request))
+    world = load_problem(zenplan.parse_request(request)).world
     robot = world.robot
     traj = time_parameterize(response.path, robot.velocity_limit, robot.acceleration_limit,
                              TimingOptions())

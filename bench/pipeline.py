@@ -83,6 +83,12 @@ def table(results: dict[str, list[dict]]) -> str:
         failed = collections.Counter(a["status"] for a in answers if a["status"] != "SUCCESS")
         if failed:
             lines.append(f"|  | not solved: {dict(failed)} |" + " |" * (len(head) - 2))
+            first = {}
+            for a in answers:                     # the first message of each status, to say why
+                if a["status"] != "SUCCESS":
+                    first.setdefault(a["status"], a.get("message", "")[:160])
+            for status, message in first.items():
+                lines.append(f"|  | {status}: {message} |" + " |" * (len(head) - 2))
     return "\n".join(lines)
 
 
@@ -113,8 +119,9 @@ def add_problem_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--runs", type=int, default=5, help="seeds per built-in world")
     parser.add_argument("--worlds", default="planar2r_wall,arm7_table",
                         help="built-in worlds (comma-separated; empty for none)")
-    parser.add_argument("--mbm", type=Path, help="the shared MotionBenchMaker folder: its "
-                        "Panda families")
+    parser.add_argument("--mbm", type=lambda value: Path(value) if value else None,
+                        help="the shared MotionBenchMaker folder: its Panda families ('' for "
+                        "none)")
     parser.add_argument("--folder", type=Path, action="append", default=[],
                         help="a folder of MoveIt sceneNNNN/requestNNNN.yaml problems (repeatable)")
     parser.add_argument("--urdf", type=Path, help="robot URDF of the --folder problems")

@@ -1,0 +1,77 @@
+"""The benchmark scripts in bench/ run, on the smallest problems they take: each is a user's
+instrument (README, BENCHMARKS.md), and one that no longer runs after an interface change
+(bench/dynamics.py did) is found here rather than by the next person measuring."""
+
+import importlib.util
+import subprocess
+import sys
+
+import pytest
+
+from support import MBM, ROOT
+
+ROBOTS = ROOT / "tests" / "data" / "robots"      # bench/robots.py's robots, fixed problems
+UR5 = ROBOTS / "ur5_gripper"
+
+
+def bench(script: str, *args: str, timeout: float = 180) -> str:
+    """stdout of `python bench/SCRIPT ARGS`, which must exit 0."""
+    out = subprocess.run([sys.executable, str(ROOT / "bench" / script), *args],
+                         capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return out.stdout
+
+
+def test_pipeline_prints_every_stage_of_a_built_in_world():
+    out = bench("pipeline.py", "--worlds", "planar2r_wall", "--runs", "1", "--mbm", "")
+    assert "| planar2r_wall | 1/1 |" in out
+    assert "total / plan" in out and "spheres share" in out
+
+
+def test_pipeline_says_why_requests_were_not_solved(tmp_path):
+    out = bench("pipeline.py", "--worlds", "", "--folder", str(ROBOTS / "problems" / "box_ur5_gripper"),
+                "--urdf", str(tmp_path / "missing.urdf"), "--limit", "1")
+    assert "not solved: {'INVALID_REQUEST': 1}" in out
+    assert "missing.urdf" in out
+
+
+def test_ab_compares_two_variants_problem_by_problem():
+    out = bench("ab.py", "--worlds", "planar2r_wall", "--runs", "1", "--mbm", "",
+                "--b", '{"planner": {"escape": false}}')
+    assert "| planar2r_wall | A {} |" in out and '| planar2r_wall | B {"planner"' in out
+
+
+def test_dynamics_times_the_kernels_against_pinocchio():
+    out = bench("dynamics.py", "--repeats", "1", "--seeds", "1", "--mbm", "")
+    assert "| arm7_table/seed1 | 7 |" in out and "| median |" in out
+
+
+def test_collision_measures_a_test_robots_scenes():
+    out = bench("collision.py", "--mbm", "", "--folder", str(ROBOTS / "problems" / "box_ur5_gripper"),
+                "--urdf", str(UR5 / "ur5_gripper.urdf"), "--srdf", str(UR5 / "ur5_gripper.srdf"),
+                "--scenes", "1", "--states", "20", "--edges", "5")
+    assert "| box_ur5_gripper |" in out
+
+
+@pytest.mark.mbm
+def test_planners_and_the_prm_roadmap_figure():
+    # the roadmap figure's PRM queries once hung for ever (goals after the first taken on
+    # PRM's own thread: tests/test_planner.py)
+    out = bench("planners.py", "--mbm", str(MBM), "--problems", "1", "--roadmap-queries", "2")
+    assert "| all | rrtconnect | 3/3 |" in out
+    assert "PRM on MBM table_pick_panda" in out
+
+
+@pytest.mark.slow
+def test_service_round_trip_and_throughput():
+    out = bench("service.py", "--requests", "2", "--batch", "4")
+    assert "round trip" in out and "throughput" in out
+
+
+@pytest.mark.skipif(importlib.util.find_spec("roboplan") is None,
+                    reason="roboplan (the bench extra) is not installed")
+def test_peers_runs_zenplan_beside_roboplan():
+    out = bench("peers.py", "--families", str(ROBOTS / "problems" / "box_ur5_gripper"),
+                "--urdf", str(UR5 / "ur5_gripper.urdf"), "--srdf", str(UR5 / "ur5_gripper.srdf"),
+                "--problems", "1", "--check-states", "2")
+    assert "| box_ur5_gripper | 1 |" in out
