@@ -76,6 +76,17 @@ class _BudgetSpent(Exception):
     """A check_edge's exact_budget ran out (it answers False)."""
 
 
+@dataclass(frozen=True, eq=False)
+class PendingEdge:
+    """An edge check_edge_lazily neither disproved nor certified: its ends (dof,) rad and
+    the pieces (k, 2) of edge parameter the sphere layer left uncertain (centre, half
+    width), whose certification `CollisionChecker.finish_edge` does."""
+
+    qa: np.ndarray
+    qb: np.ndarray
+    pieces: np.ndarray
+
+
 @dataclass(frozen=True)
 class Contact:
     """A pair of things in collision: robot link and obstacle, or two robot links."""
@@ -709,13 +720,26 @@ class CollisionChecker:
         finally:
             self._exact_left = math.inf
 
+    def check_edge_lazily(self, qa: np.ndarray, qb: np.ndarray) -> bool | PendingEdge:
+        """check_edge without the certification of the parts the sphere layer leaves
+        uncertain: False when the motion is disproved (an end outside the limits, a certain
+        collision, an exact collision at one of the states it probes first), True when the
+        fast layers alone certify it free, else a PendingEdge: only that certification
+        stands between it and True (`finish_edge` then gives check_edge's answer; it fails
+        on about one such edge in a hundred).
+        For a planner growing trees, most of whose edges never become part of a path: it
+        certifies only the edges of the path it finds (planner/ompl_planner.py)."""
+        self._exact_left = math.inf
+        return self._check_edge(qa, qb, lazy=True)
+
     def _spend_exact(self) -> None:
         """One exact-layer query of the running check_edge's budget (_BudgetSpent past it)."""
         self._exact_left -= 1
         if self._exact_left < 0:
             raise _BudgetSpent
 
-    def _check_edge(self, qa: np.ndarray, qb: np.ndarray) -> bool:
+    def _check_edge(self, qa: np.ndarray, qb: np.ndarray, lazy: bool = False
+                    ) -> bool | PendingEdge:
         # writable float64 copies: other array types (e.g. read-only named configurations)
         # would make numba compile another specialization of the kernel
         qa, qb = np.array(qa, dtype=float), np.array(qb, dtype=float)
@@ -748,6 +772,18 @@ class CollisionChecker:
             return False
         if np.array_equal(qa, qb):     # one state (two pieces), and its exact check passed
             return True
+        if lazy:                       # the certification of the uncertain pieces is left
+            return PendingEdge(qa, qb, pieces)
+        return self._certify_pieces(qa, qb, pieces)
+
+    def finish_edge(self, edge: PendingEdge) -> bool:
+        """The certification check_edge_lazily left of an edge: check_edge's answer."""
+        self._exact_left = math.inf
+        return self._certify_pieces(edge.qa, edge.qb, edge.pieces)
+
+    def _certify_pieces(self, qa: np.ndarray, qb: np.ndarray, pieces: np.ndarray) -> bool:
+        """True if the uncertain pieces (k, 2) of the edge qa -> qb are free: halved by the
+        sphere layer as far as it clears them, the rest certified (_certify)."""
         started = perf_counter()
         runs, flags = fast.edge_uncertain(qa, qb, pieces[:, 0].copy(), pieces[:, 1].copy(),
                                           SPHERE_MIN_STEP, self._sweep, *self._args)

@@ -13,6 +13,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from zenplan.collision import CollisionChecker
+from zenplan.collision.checker import PendingEdge
 from zenplan.errors import PlanningFailed, PlanningTimedOut
 from zenplan.planner.escape import confined, escape_path
 from zenplan.planner.options import PlannerOptions
@@ -36,6 +37,11 @@ SHORTCUT_EXACT_BUDGET = 8
 # vertices (no subdivision) or 3.0 is cheaper still but leaves the Panda's box motions
 # 2.7 s long
 ROPE_DELTA = 2.0
+# lazy certification (planner.lazy): after a solution's pending edge fails, the search goes
+# on with its trees (the failed edge refused, so a path through it fails again at once);
+# every LAZY_CLEAR_EVERY-th failure it begins again from empty trees instead, so that a
+# subtree reached through a failed edge cannot keep offering paths
+LAZY_CLEAR_EVERY = 3
 
 
 class _EdgeValidator(ob.MotionValidator):
@@ -50,7 +56,10 @@ class _EdgeValidator(ob.MotionValidator):
     The simplification passes and the planner ask about the same edge again (on the Panda's
     box and bookshelf families 6-16% of the questions, 16-24% of the edge-checking time);
     those get the remembered answer. `edges` counts the edges checked; `stop_at` ends a
-    solve after a number of them (see _solve)."""
+    solve after a number of them (see _solve). While `lazy`, a motion that only the
+    certification of its uncertain parts stands between and free (check_edge_lazily) is
+    accepted and kept `pending`; `certify_path` certifies those on a solution, and any
+    question about a pending motion while not lazy certifies it."""
 
     def __init__(self, si: ob.SpaceInformation, checker: CollisionChecker, dof: int):
         super().__init__(si)
@@ -64,6 +73,9 @@ class _EdgeValidator(ob.MotionValidator):
         self.stop_at: tuple | None = None
         self.certified: set[tuple[bytes, bytes]] = set()
         self.refused: set[tuple[bytes, bytes]] = set()
+        self.lazy = False
+        self.pending: dict[tuple[bytes, bytes], PendingEdge] = {}
+        self.accepted_pending = 0     # motions accepted while pending (this query)
 
     def checkMotion(self, a, b) -> bool:
         if time.perf_counter() >= self.deadline:
@@ -74,16 +86,43 @@ class _EdgeValidator(ob.MotionValidator):
             return True
         if key in self.refused:
             return False
+        if self.lazy and key in self.pending:
+            return True
         self.edges += 1
         if self.stop_at is not None and self.edges >= self.stop_at[0]:
             _, pdef, condition = self.stop_at
             if not pdef.hasExactSolution():
                 condition.terminate()
                 self.stop_at = None
-        if not self._checker.check_edge(qa, qb, self.exact_budget):
+        if self.lazy:
+            answer = self._checker.check_edge_lazily(qa, qb)
+            if isinstance(answer, PendingEdge):
+                self.pending[key] = answer
+                self.accepted_pending += 1
+                return True
+        else:
+            self.pending.pop(key, None)
+            answer = self._checker.check_edge(qa, qb, self.exact_budget)
+        if not answer:
             self.refused.add(key)
             return False
         self.certified.add(key)
+        return True
+
+    def certify_path(self, states: list[np.ndarray]) -> bool:
+        """Certify the pending motions between consecutive states (finish_edge); False at
+        the first that fails, which is refused from then on, or at a refused one."""
+        for qa, qb in zip(states[:-1], states[1:]):
+            key = _edge_key(qa, qb)
+            if key in self.refused:
+                return False
+            edge = self.pending.pop(key, None)
+            if edge is None:
+                continue
+            if not self._checker.finish_edge(edge):
+                self.refused.add(key)
+                return False
+            self.certified.add(key)
         return True
 
 
@@ -150,6 +189,9 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     edges without a solution, while the start's or a goal's tip is confined, starts the
     query again with the ends of their escape motions (planner/escape.py) as further start
     and goal states; a path through one comes back along its escape.
+    With options.lazy, a single-query, non-optimizing planner takes an edge before the
+    certification of its uncertain pieces, which only the edges of its solution get; a
+    solution whose pending edge fails is dropped and the search goes on (_solve_certified).
     Raises PlanningTimedOut when nothing is found within the time limit and
     PlanningFailed when the planner stops without an exact solution.
     """
@@ -181,6 +223,10 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
 
     validator.certified.clear()          # this query's answers only
     validator.refused.clear()
+    validator.pending.clear()
+    validator.accepted_pending = 0
+    lazy = options.lazy and not spec.optimizing and not spec.multi_query
+    repairs = [0]
     t0 = time.perf_counter()
     time_limit = float(options.time_limit)
     deadline = t0 + time_limit
@@ -189,7 +235,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     escaping = (options.escape and not spec.optimizing
                 and any(confined(checker, q) for q in (start, *goals)))
     budget = validator.edges + options.escape_after if escaping else None
-    status = _solve(planner, pdef, spec, options, deadline, validator, budget)
+    status = _solve_certified(planner, pdef, spec, options, deadline, validator, budget,
+                              lazy, dof, repairs)
     escapes, escape_stats = ([], []), {}
     if escaping and not pdef.hasExactSolution() and time.perf_counter() < deadline:
         t_escape = time.perf_counter()
@@ -208,7 +255,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
             planner.clear()
         planner.setProblemDefinition(pdef)
         planner.setup()
-        status = _solve(planner, pdef, spec, options, deadline, validator, None)
+        status = _solve_certified(planner, pdef, spec, options, deadline, validator, None,
+                                  lazy, dof, repairs)
     planning_time = time.perf_counter() - t0
     status_type = status.getStatus()
     if status_type != ob.PlannerStatus.EXACT_SOLUTION or not pdef.hasExactSolution():
@@ -260,6 +308,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     stats = {"states_checked": setup.states_checked[0] - states_before,
              "edges_checked": validator.edges - edges_before, "waypoints": len(waypoints),
              "simplify_passes": passes, **simplify_stats, **escape_stats}
+    if lazy:
+        stats.update(edges_pending=validator.accepted_pending, lazy_restarts=repairs[0])
     if spec.multi_query:
         stats.update(roadmap_milestones=planner.milestoneCount(), roadmap_edges=planner.edgeCount(),
                      roadmap_reused=reused, roadmap_queries=setup.queries)
@@ -317,6 +367,33 @@ def _solve(planner, pdef, spec, options: PlannerOptions, deadline: float,
         return planner.solve(condition)
     finally:
         validator.stop_at = None
+
+
+def _solve_certified(planner, pdef, spec, options: PlannerOptions, deadline: float,
+                     validator: _EdgeValidator, edge_budget: int | None, lazy: bool, dof: int,
+                     restarts: list[int]):
+    """_solve; with `lazy`, the motions of the solution accepted while pending are then
+    certified, and while one fails (it is refused from then on) the search begins again
+    (the planner cleared, the solution dropped) until a solution certifies or the deadline
+    passes. restarts[0] counts the searches begun again."""
+    while True:
+        validator.lazy = lazy
+        try:
+            status = _solve(planner, pdef, spec, options, deadline, validator, edge_budget)
+        finally:
+            validator.lazy = False
+        if not lazy or not pdef.hasExactSolution():
+            return status
+        path = pdef.getSolutionPath()
+        if validator.certify_path([_to_array(path.getState(i), dof)
+                                   for i in range(path.getStateCount())]):
+            return status
+        restarts[0] += 1
+        pdef.clearSolutionPaths()
+        if restarts[0] % LAZY_CLEAR_EVERY == 0:
+            planner.clear()
+        if time.perf_counter() >= deadline:
+            return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
 
 
 def _escapes(checker: CollisionChecker, states, validator: _EdgeValidator,

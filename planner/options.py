@@ -42,6 +42,11 @@ class PlannerOptions:
                                 "a confined start or goal (along the last joint's axis, else "
                                 "up) and plan to there as well, the path coming back along it "
                                 "(planner/escape.py)")
+    lazy: bool = option(True, "single-query, non-optimizing OMPL planners (rrtconnect, rrt, "
+                              "kpiece, ...): take a tree edge at once when only the "
+                              "certification of its near-contact parts is left, and certify "
+                              "it only if it lies on the path found (one that fails is "
+                              "refused and the search begins again)")
     escape_after: int = option(200, "edge checks before the escape motions are tried",
                                minimum=0, maximum=10**9)
     resolution: float = option(DEFAULT_RESOLUTION, "largest joint step between the states an "

@@ -27,6 +27,18 @@ def missing_robots_extra() -> str | None:
     return None
 
 
+def plate_world_file(folder: Path) -> Path:
+    """A world file in folder: the planar 2R arm and one 4 mm plate its links sweep
+    through, tilted (edges grazing it are where the layers' bounds are tested hardest)."""
+    path = folder / "plate.toml"
+    path.write_text(
+        '[robot]\nurdf = "%s"\nacceleration_limits = [5.0, 5.0]\n'
+        '[[obstacles]]\nname = "plate"\ntype = "box"\nsize = [0.6, 0.6, 0.004]\n'
+        'xyz = [1.2, 0.0, 0.6]\nrpy = [0.0, 0.3, 0.0]\n'
+        % (ROOT / "worlds" / "data" / "planar2r.urdf"))
+    return path
+
+
 def free_port() -> int:
     """A TCP port on 127.0.0.1 that nothing listens on now."""
     with socket.socket() as s:

@@ -1,5 +1,3 @@
-from pathlib import Path
-
 import fcl
 import numpy as np
 import pytest
@@ -8,6 +6,7 @@ from zenplan.collision import CollisionChecker, Contact, fast
 from zenplan.worlds import load_world
 
 from dense_check import DenseChecker
+from support import plate_world_file
 
 
 @pytest.fixture(scope="module")
@@ -257,12 +256,7 @@ def test_gaps_carried_from_groups_and_spheres_keep_thin_obstacles_found(tmp_path
     4 mm plate that the planar arm's links sweep through, every edge the pass alone calls
     free is free under independent FCL every 1 mrad (a carried gap 10 m too large, from
     the groups or the spheres, clears 18 colliding edges here)."""
-    (tmp_path / "w.toml").write_text(
-        '[robot]\nurdf = "%s"\nacceleration_limits = [5.0, 5.0]\n'
-        '[[obstacles]]\nname = "plate"\ntype = "box"\nsize = [0.6, 0.6, 0.004]\n'
-        'xyz = [1.2, 0.0, 0.6]\nrpy = [0.0, 0.3, 0.0]\n'
-        % (Path(__file__).parents[1] / "worlds" / "data" / "planar2r.urdf"))
-    world = load_world(str(tmp_path / "w.toml"))
+    world = load_world(str(plate_world_file(tmp_path)))
     checker = CollisionChecker(world)
     dense = DenseChecker(world)
     rng = np.random.default_rng(4)
@@ -281,6 +275,32 @@ def test_gaps_carried_from_groups_and_spheres_keep_thin_obstacles_found(tmp_path
             cleared += 1
             assert not collides, (qa, qb)
     assert cleared > 300 and colliding > 0
+
+
+def test_a_lazy_edge_check_finishes_as_check_edge_answers(tmp_path):
+    """check_edge_lazily disproves or certifies what it can without certifying the pieces
+    the spheres leave uncertain, and finish_edge certifies those: together they answer as
+    check_edge does, on edges grazing a 4 mm plate, and among them are pending edges that
+    fail (the case planner.lazy repairs)."""
+    from zenplan.collision.checker import PendingEdge
+
+    world = load_world(str(plate_world_file(tmp_path)))
+    checker = CollisionChecker(world)
+    rng = np.random.default_rng(4)
+    Q = rng.uniform(world.robot.lower, world.robot.upper, (4000, 2))
+    pending = failed = 0
+    for qa in Q[checker.check_states(Q)][:1000]:
+        qa = qa.copy()
+        qb = np.clip(qa + rng.uniform(-0.6, 0.6, 2), world.robot.lower, world.robot.upper)
+        lazy, eager = checker.check_edge_lazily(qa, qb), checker.check_edge(qa, qb)
+        if isinstance(lazy, PendingEdge):
+            pending += 1
+            finished = checker.finish_edge(lazy)
+            failed += not finished
+            assert finished == eager, (qa, qb)
+        else:
+            assert lazy == eager, (qa, qb)
+    assert pending >= 3 and failed >= 1
 
 
 @pytest.mark.parametrize("joints", [1, 2])

@@ -171,6 +171,38 @@ def test_every_planner_reaches_one_of_a_goal_set(world):
         assert not dense.path_collides(path, DENSE_STEP), row["planner"]
 
 
+def test_a_lazily_taken_edge_that_fails_is_refused_and_the_search_goes_on(tmp_path):
+    """planner.lazy: RRT (goal bias 0.5: its first extension is the straight edge) from qa
+    to qb, whose straight edge grazes a 4 mm plate so that the fast layers leave it pending
+    and its certification fails. The search takes it, finds the two-state path, certifies
+    it, refuses the edge and goes on, several times; the path it returns is another, and
+    free under the dense re-check. Eagerly the edge is refused at once: no restarts."""
+    from zenplan.collision.checker import PendingEdge
+    from support import plate_world_file
+
+    plate = load_world(str(plate_world_file(tmp_path)))
+    checker = CollisionChecker(plate)
+    rng = np.random.default_rng(4)
+    Q = rng.uniform(plate.robot.lower, plate.robot.upper, (4000, 2))
+    for qa in Q[checker.check_states(Q)]:
+        qa = qa.copy()
+        qb = np.clip(qa + rng.uniform(-0.6, 0.6, 2), plate.robot.lower, plate.robot.upper)
+        edge = checker.check_edge_lazily(qa, qb)
+        if (isinstance(edge, PendingEdge) and not checker.finish_edge(edge)
+                and checker.is_valid(qb)):
+            break
+    else:
+        pytest.fail("no pending edge that fails")
+    options = dict(type="rrt", seed=1, time_limit=2.0, params={"goal_bias": 0.5})
+    lazy = plan(checker, qa, qb, PlannerOptions(**options))
+    assert lazy.stats["lazy_restarts"] >= 1 and lazy.stats["edges_pending"] >= 1
+    assert len(lazy.path) > 2
+    assert not DenseChecker(plate).path_collides(lazy.path, 1e-3)
+    eager = plan(checker, qa, qb, PlannerOptions(**options, lazy=False))
+    assert "lazy_restarts" not in eager.stats
+    assert not DenseChecker(plate).path_collides(eager.path, 1e-3)
+
+
 def test_prm_reuses_and_grows_its_roadmap_across_queries(world):
     from zenplan.planner import RoadmapCache
 

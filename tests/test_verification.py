@@ -145,21 +145,26 @@ def test_only_motions_on_one_certified_edge_skip_the_collision_check():
 
 
 def test_torques_are_judged_at_the_verification_rate_not_at_the_samples():
-    """planar2r_wall with a 1.5 kg payload at the tip, samples every 0.3 s and planner seed
-    4: the kinematic TOPP-RA trajectory is within the effort limits at its samples but not
-    between them. The torque check sees it at the verification rate, so the answer is
-    retimed and passes the 1 kHz verification instead of failing there."""
+    """planar2r_wall with a 1.5 kg payload at the tip and samples every 0.3 s, at the first
+    planner seed whose kinematic TOPP-RA trajectory is within the effort limits at its
+    samples but not between them. The torque check sees it at the verification rate, so
+    the answer is retimed and passes the 1 kHz verification instead of failing there."""
     from zenplan.dynamics import check_torque, resampled, with_point_mass
 
-    base = {"world": "planar2r_wall", "start": "start", "goal": "goal", "timing": {"dt": 0.3},
-            "planner": {"seed": 4}, "dynamics": {"payload": {"frame": "tip", "mass": 1.5}}}
-    kinematic = run({**base, "dynamics": {"check_torque": False}})
     robot = load_world("planar2r_wall").robot
     model = with_point_mass(robot.model, "tip", 1.5)
-    traj = time_parameterize(kinematic.path, robot.velocity_limit, robot.acceleration_limit,
-                             TimingOptions(dt=0.3))
-    assert check_torque(model, robot.effort_limit, traj).torque_ok
-    assert not check_torque(model, robot.effort_limit, resampled(traj, 1e-3)).torque_ok
+    for seed in range(1, 30):
+        base = {"world": "planar2r_wall", "start": "start", "goal": "goal",
+                "timing": {"dt": 0.3}, "planner": {"seed": seed},
+                "dynamics": {"payload": {"frame": "tip", "mass": 1.5}}}
+        kinematic = run({**base, "dynamics": {"check_torque": False}})
+        traj = time_parameterize(kinematic.path, robot.velocity_limit,
+                                 robot.acceleration_limit, TimingOptions(dt=0.3))
+        if (check_torque(model, robot.effort_limit, traj).torque_ok
+                and not check_torque(model, robot.effort_limit, resampled(traj, 1e-3)).torque_ok):
+            break
+    else:
+        pytest.fail("no seed's trajectory exceeds the limits only between its samples")
     answer = run(base).to_dict()
     assert answer["status"] == "SUCCESS", answer["message"]
     assert answer["retimed"]["method"] in ("toppra", "time_scaling")
