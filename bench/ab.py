@@ -7,8 +7,9 @@ The problems are bench/pipeline.py's (the same options choose them; its requests
 rrtconnect, one attempt). Each runs once per round under each variant, the order of the
 two alternating from round to round, so that the machine's drift falls on both alike. A
 variant is JSON merged into each request (nested objects merged key by key). Prints per
-family and variant: solved, and the median and p95 of the plan stage and of the whole
-answer (ms, over the solved runs).
+family and variant: solved, the median and p95 of the plan stage and of the whole answer
+(ms, over the solved runs), and for B the geometric mean over the runs both solved of B's
+time over A's (plan, whole answer).
 """
 
 from __future__ import annotations
@@ -51,15 +52,21 @@ def main(argv: list[str] | None = None) -> int:
             for request in requests:
                 for name in (("A", "B") if k % 2 == 0 else ("B", "A")):
                     answer = run(merged(request, variants[name]))
-                    if answer.status.value == "SUCCESS":
-                        runs[name].append((answer.timings_ms["plan"], answer.timings_ms["total"]))
+                    runs[name].append((answer.timings_ms["plan"], answer.timings_ms["total"])
+                                      if answer.status.value == "SUCCESS" else None)
                 progress.advance(family)
-        for name, done in runs.items():
+        # per run solved by both: the geometric mean of B / A, plan stage and whole answer
+        both = [(a, b) for a, b in zip(runs["A"], runs["B"]) if a is not None and b is not None]
+        ratios = (np.exp(np.mean(np.log(np.array([b for _, b in both]) / [a for a, _ in both]),
+                                 axis=0)) if both else (np.nan, np.nan))
+        for name, answers in runs.items():
+            done = [t for t in answers if t is not None]
             plan, total = np.array(done).reshape(-1, 2).T
             cells = [f"{np.percentile(v, 50):.1f} / {np.percentile(v, 95):.1f}" if v.size else "-"
                      for v in (plan, total)]
+            ratio = "" if name == "A" else f"{ratios[0]:.3f} / {ratios[1]:.3f}"
             print(f"| {family} | {name} {json.dumps(variants[name])} | "
-                  f"{len(done)}/{args.rounds * len(requests)} | {cells[0]} | {cells[1]} |")
+                  f"{len(done)}/{len(answers)} | {cells[0]} | {cells[1]} | {ratio} |")
     return 0
 
 
