@@ -110,16 +110,19 @@ class _EdgeValidator(ob.MotionValidator):
         return True
 
     def certify_path(self, states: list[np.ndarray]) -> bool:
-        """Certify the pending motions between consecutive states (finish_edge); False at
-        the first that fails, which is refused from then on, or at a refused one."""
+        """Certify every motion between consecutive states not certified yet: a pending
+        one by finish_edge, another (a part of a motion, as a simplifier leaves) by
+        check_edge; False at the first that fails, which is refused from then on, or at a
+        refused one."""
         for qa, qb in zip(states[:-1], states[1:]):
             key = _edge_key(qa, qb)
+            if key in self.certified:
+                continue
             if key in self.refused:
                 return False
             edge = self.pending.pop(key, None)
-            if edge is None:
-                continue
-            if not self._checker.finish_edge(edge):
+            if not (self._checker.check_edge(qa, qb) if edge is None
+                    else self._checker.finish_edge(edge)):
                 self.refused.add(key)
                 return False
             self.certified.add(key)
