@@ -229,7 +229,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     validator.pending.clear()
     validator.accepted_pending = 0
     lazy = options.lazy and not spec.optimizing and not spec.multi_query
-    repairs = [0]
+    restarts = [0]
     t0 = time.perf_counter()
     time_limit = float(options.time_limit)
     deadline = t0 + time_limit
@@ -239,7 +239,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
                 and any(confined(checker, q) for q in (start, *goals)))
     budget = validator.edges + options.escape_after if escaping else None
     status = _solve_certified(planner, pdef, spec, options, deadline, validator, budget,
-                              lazy, dof, repairs)
+                              lazy, dof, restarts)
     escapes, escape_stats = ([], []), {}
     if escaping and not pdef.hasExactSolution() and time.perf_counter() < deadline:
         t_escape = time.perf_counter()
@@ -259,7 +259,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
         planner.setProblemDefinition(pdef)
         planner.setup()
         status = _solve_certified(planner, pdef, spec, options, deadline, validator, None,
-                                  lazy, dof, repairs)
+                                  lazy, dof, restarts)
     planning_time = time.perf_counter() - t0
     status_type = status.getStatus()
     if status_type != ob.PlannerStatus.EXACT_SOLUTION or not pdef.hasExactSolution():
@@ -312,7 +312,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
              "edges_checked": validator.edges - edges_before, "waypoints": len(waypoints),
              "simplify_passes": passes, **simplify_stats, **escape_stats}
     if lazy:
-        stats.update(edges_pending=validator.accepted_pending, lazy_restarts=repairs[0])
+        stats.update(edges_pending=validator.accepted_pending, lazy_restarts=restarts[0])
     if spec.multi_query:
         stats.update(roadmap_milestones=planner.milestoneCount(), roadmap_edges=planner.edgeCount(),
                      roadmap_reused=reused, roadmap_queries=setup.queries)
@@ -375,10 +375,10 @@ def _solve(planner, pdef, spec, options: PlannerOptions, deadline: float,
 def _solve_certified(planner, pdef, spec, options: PlannerOptions, deadline: float,
                      validator: _EdgeValidator, edge_budget: int | None, lazy: bool, dof: int,
                      restarts: list[int]):
-    """_solve; with `lazy`, the motions of the solution accepted while pending are then
-    certified, and while one fails (it is refused from then on) the search begins again
-    (the planner cleared, the solution dropped) until a solution certifies or the deadline
-    passes. restarts[0] counts the searches begun again."""
+    """_solve; with `lazy`, the motions of the solution not certified yet are then
+    certified, and while one fails (it is refused from then on) the solution is dropped and
+    the search goes on (from empty trees every LAZY_CLEAR_EVERY-th time) until a solution
+    certifies or the deadline passes. restarts[0] counts the solutions dropped."""
     while True:
         validator.lazy = lazy
         try:
