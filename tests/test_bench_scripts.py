@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from support import MBM, ROOT
+from support import MBM, ROOT, missing_robots_extra
 
 ROBOTS = ROOT / "tests" / "data" / "robots"      # bench/robots.py's robots, fixed problems
 UR5 = ROBOTS / "ur5_gripper"
@@ -46,6 +46,9 @@ def test_dynamics_times_the_kernels_against_pinocchio():
     assert "| arm7_table/seed1 | 7 |" in out and "| median |" in out
 
 
+@pytest.mark.skipif(missing_robots_extra() is not None,
+                    reason="the test robots' meshes need the optional robots extra "
+                           "(pip install 'zenplan[robots]')")
 def test_collision_measures_a_test_robots_scenes():
     out = bench("collision.py", "--mbm", "", "--folder", str(ROBOTS / "problems" / "box_ur5_gripper"),
                 "--urdf", str(UR5 / "ur5_gripper.urdf"), "--srdf", str(UR5 / "ur5_gripper.srdf"),

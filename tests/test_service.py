@@ -224,9 +224,10 @@ def test_servers_behind_a_router_form_one_pool(tmp_path):
                 return {str(r.ok.key_expr) for r in s.liveliness().get("zenplan/workers/*",
                                                                        timeout=5)}
 
+            # (a liveliness get through the router can come back before its replies do:
+            # the tokens are asked until both are seen, not once more after that)
             want = {f"zenplan/workers/{srv.id}" for srv in servers}
             wait_until(lambda: tokens() == want, what="both servers' liveliness tokens")
-            assert tokens() == {f"zenplan/workers/{srv.id}" for srv in servers}
             for srv in servers:
                 out = get(s, f"zenplan/worker/{srv.id}/plan", json.dumps(GOOD).encode())
                 assert out["status"] == "SUCCESS" and out["served_by"] == srv.id
