@@ -243,8 +243,10 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
 
     error = q_d - q
     abs_err = np.abs(error)
+    with np.errstate(over="ignore", invalid="ignore"):     # a diverged simulation: inf, nan
+        rms = float(np.sqrt(np.mean(error * error)))
     return TrackingReport(
-        rms_error=float(np.sqrt(np.mean(error * error))),
+        rms_error=rms,
         max_error=float(abs_err.max()),
         final_error=float(abs_err[-1].max()),
         saturated_fraction=float(saturated.mean()) if steps else 0.0,

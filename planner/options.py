@@ -9,7 +9,7 @@ from types import MappingProxyType
 from zenplan.collision.defaults import DEFAULT_RESOLUTION
 from zenplan.errors import InvalidRequest
 from zenplan.options import option, validate
-from zenplan.planner.registry import PLANNERS
+from zenplan.planner.registry import PARAM_BOUNDS, PLANNERS
 
 POTENTIAL_FIELD = "potential_field"
 MAX_TIME_LIMIT = 600.0   # s, the most planner.time_limit may be
@@ -73,7 +73,18 @@ class PlannerOptions:
             if not ok:
                 raise InvalidRequest(f"params.{key} must be {kind.__name__}, got {value!r}",
                                      field=f"params.{key}")
+            if key in PARAM_BOUNDS and not within(value, *PARAM_BOUNDS[key]):
+                low, high, excluded = PARAM_BOUNDS[key]
+                bound = f"{'>' if excluded else '>='} {low:g}" + (
+                    f" and <= {high:g}" if math.isfinite(high) else "")
+                raise InvalidRequest(f"params.{key} must be {bound}, got {value!r}",
+                                     field=f"params.{key}")
         object.__setattr__(self, "params", MappingProxyType(dict(self.params or {})))
+
+
+def within(value: float, low: float, high: float, low_excluded: bool) -> bool:
+    """low <= value <= high (low < value when low_excluded)."""
+    return (value > low if low_excluded else value >= low) and value <= high
 
 
 POTENTIAL_FIELD_PARAMS: dict[str, tuple[type, float, str]] = {

@@ -25,7 +25,18 @@ def plan(checker: CollisionChecker, start: np.ndarray, goal: np.ndarray,
     With options.attempts = n > 1 (MoveIt's num_planning_attempts), attempts with seeds
     seed, seed + 1, ... run one after the other within the one time limit, each given what
     is left of it, and the shortest path found (joint-space length) is kept; the result
-    reports its seed. Attempts after the first stop once the time is spent."""
+    reports its seed. Attempts after the first stop once the time is spent.
+
+    Before any OMPL planner, the straight edges from the start to the goal states are
+    checked (nearest first): the first one certified free is the path, two states
+    (planner_stats `direct`), the shortest there is; no planner runs. Besides sparing the
+    search, this answers what some planners cannot: informed RRT* and SORRT* fail on a
+    goal equal to the start and sample for ever for one a few centidegrees from it; AORRTC
+    reports an invalid goal close to the start."""
+    if options.type != POTENTIAL_FIELD:
+        direct = _direct(checker, start, goal, options)
+        if direct is not None:
+            return direct
     if options.attempts == 1:
         return _plan_once(checker, start, goal, options, roadmaps)
     t0 = time.perf_counter()
@@ -51,6 +62,24 @@ def plan(checker: CollisionChecker, start: np.ndarray, goal: np.ndarray,
         raise error
     return dataclasses.replace(best, planning_time=time.perf_counter() - t0,
                                stats={**best.stats, "attempts": made, "attempt_seed": best.seed})
+
+
+def _direct(checker: CollisionChecker, start: np.ndarray, goal: np.ndarray,
+            options: PlannerOptions) -> PlanResult | None:
+    """The straight path to the nearest goal state whose edge from start is certified
+    free, or None."""
+    t0 = time.perf_counter()
+    goals = np.atleast_2d(np.asarray(goal, dtype=float))
+    start = np.asarray(start, dtype=float)
+    for k, g in enumerate(goals[np.argsort(np.linalg.norm(goals - start, axis=1))]):
+        if checker.check_edge(start, g):
+            seed = options.seed if options.seed is not None else int(
+                np.random.default_rng().integers(1, 2**31 - 1))
+            return PlanResult(path=np.array([start, g]), seed=seed,
+                              planning_time=time.perf_counter() - t0, simplify_time=0.0,
+                              stats={"direct": True, "edges_checked": k + 1,
+                                     "states_checked": 0, "waypoints": 2})
+    return None
 
 
 def _length(path: np.ndarray) -> float:

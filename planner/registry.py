@@ -6,6 +6,7 @@ Each parameter maps to the planner's OMPL setter (OMPL's ParamSet is not usable 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 
@@ -45,6 +46,29 @@ _FMT = {"num_samples": ("setNumSamples", int), "radius_multiplier": ("setRadiusM
         "heuristics": ("setHeuristics", bool), "extended_fmt": ("setExtendedFMT", bool)}
 _KPIECE = {**_RANGE, "border_fraction": ("setBorderFraction", float),
            "min_valid_path_fraction": ("setMinValidPathFraction", float)}
+
+# bounds of the parameters OMPL would refuse (an exception), crash on or never return from:
+# {name: (minimum, maximum, minimum excluded)}, checked for every planner that takes the name
+# (planner/options.py); the schema carries them too
+PARAM_BOUNDS: dict[str, tuple[float, float, bool]] = {
+    # a connect step (RRT-Connect, AORRTC) goes on to the other tree in steps of `range`
+    # without looking at the time limit: at 1e-5 rad one took 13.6 s, at 1e-6 it never ended
+    "range": (0.01, math.inf, False),
+    "goal_bias": (0.0, 1.0, False),
+    "prune_threshold": (0.0, 1.0, False),
+    "prune_threshold_fraction": (0.0, 1.0, False),
+    "border_fraction": (0.0, 1.0, True),
+    "min_valid_path_fraction": (0.0, 1.0, True),
+    "failed_expansion_score_factor": (0.0, 1.0, True),
+    # FMT and BFMT: 1 and more is what their asymptotic optimality needs; at 0.3 and less
+    # OMPL's FMT ends the process (a segmentation fault)
+    "radius_multiplier": (1.0, math.inf, False),
+    "rewire_factor": (0.0, math.inf, True),
+    "max_nearest_neighbors": (1, 10**6, False),
+    # a batch (BIT*) or FMT's samples are drawn before the time limit is looked at
+    "samples_per_batch": (1, 10**5, False),
+    "num_samples": (1, 10**6, False),
+}
 
 PLANNERS: dict[str, PlannerSpec] = {
     "prm": PlannerSpec("PRM", False, {"max_nearest_neighbors": ("setMaxNearestNeighbors", int)},

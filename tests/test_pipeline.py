@@ -185,3 +185,25 @@ def test_planner_stats_say_where_the_collision_time_went():
     failed = run({**BASE, "planner": {"time_limit": 1e-6}}).to_dict()
     assert failed["status"] == "TIMED_OUT", failed["message"]
     assert set(failed["planner_stats"]["collision_layers"]) == set(layers)
+
+
+def test_a_diverging_tracking_simulation_is_not_a_success():
+    """A control step far too long for the gains (0.5 s at kp 400) makes the simulation
+    diverge: TIMING_FAILED naming tracking.dt (MoveIt's CONTROL_FAILED), and the answer
+    stays strict JSON (no inf or nan)."""
+    answer = run({"world": "planar2r_wall", "start": "start", "goal": "goal",
+                  "tracking": {"dt": 0.5}}).to_dict()
+    assert answer["status"] == "TIMING_FAILED" and answer["field"] == "tracking.dt"
+    assert answer["error_code"] == -4 and "diverged" in answer["message"]
+    json.dumps(answer, allow_nan=False)
+
+
+def test_a_boundary_velocity_the_path_following_fallback_cannot_keep_is_a_timing_failure():
+    """A quintic law with a goal velocity whose corner-cutting motion collides falls back
+    to TOPP-RA along the certified path, which cannot keep that velocity: the answer is
+    TIMING_FAILED saying so, not INVALID_REQUEST (the request itself is valid)."""
+    answer = run({"world": "arm7_table", "start": "start", "goal": "goal", "timing": {
+        "method": "quintic", "duration": 10.0,
+        "goal_velocity": [0.173, -0.268, 0.099, 0.187, 0.216, 0.297, -0.119]}}).to_dict()
+    assert answer["status"] == "TIMING_FAILED", answer["message"]
+    assert "collides" in answer["message"] and answer["field"] == "timing.goal_velocity"

@@ -4,6 +4,7 @@ import pytest
 from zenplan.collision import CollisionChecker
 from zenplan.errors import InvalidRequest, PlanningTimedOut
 from zenplan.planner import PLANNER_TYPES, PlannerOptions, plan
+from zenplan.planner.ompl_planner import _new_setup
 from zenplan.planner.registry import PLANNERS
 from zenplan.worlds import load_world
 
@@ -88,6 +89,33 @@ def test_planner_parameters_are_validated():
         PlannerOptions(type="rrtconnect", params={"rewire_factor": 1.0})
     with pytest.raises(InvalidRequest, match="params.range must be float"):
         PlannerOptions(type="rrtconnect", params={"range": "far"})
+
+
+def test_parameters_out_of_their_bounds_are_refused_and_the_bounds_are_accepted(world):
+    """Values OMPL refuses (an exception), crashes on (FMT's radius_multiplier at 0.3 and
+    less) or never returns from (a range of 1e-6 rad) are INVALID_REQUEST naming the field;
+    every bound itself (just inside an excluded one) is taken by the planner's setter and
+    its setup."""
+    import math
+
+    from zenplan.planner.registry import PARAM_BOUNDS
+
+    checker = CollisionChecker(world)
+    for name, (low, high, excluded) in PARAM_BOUNDS.items():
+        holders = [t for t, spec in PLANNERS.items() if name in spec.params]
+        assert holders, name
+        for planner_type in holders:
+            kind = PLANNERS[planner_type].params[name][1]
+            below = low - (1 if kind is int else 1e-3 * max(abs(low), 1.0))
+            for bad in (below, *((high + 1,) if math.isfinite(high) else ())):
+                with pytest.raises(InvalidRequest, match=f"params.{name} must be") as e:
+                    PlannerOptions(type=planner_type, params={name: kind(bad)})
+                assert e.value.field == f"params.{name}"
+            inside = low + (1 if kind is int else 1e-6) if excluded else low
+            for good in (inside, *((high,) if math.isfinite(high) else ())):
+                options = PlannerOptions(type=planner_type, params={name: kind(good)})
+                setup = _new_setup(checker, options)
+                setup.planner.setup()
 
 
 def test_every_registered_setter_exists():
@@ -203,6 +231,39 @@ def test_a_lazily_taken_edge_that_fails_is_refused_and_the_search_goes_on(tmp_pa
     assert not DenseChecker(plate).path_collides(eager.path, 1e-3)
 
 
+# the informed planners and AORRTC on a goal equal to the start and one 0.05 rad from it,
+# printing per request the path's length in states and planner_stats' `direct`
+NEAR_GOAL_SCRIPT = """
+import json
+import numpy as np
+from zenplan.collision import CollisionChecker
+from zenplan.planner import PlannerOptions, plan
+from zenplan.worlds import load_world
+checker = CollisionChecker(load_world("planar2r_wall"))
+start = np.zeros(2)
+for planner_type in ("informed_rrtstar", "sorrtstar", "aorrtc"):
+    for goal in (start, start + 0.05):
+        result = plan(checker, start, goal, PlannerOptions(type=planner_type, time_limit=1.0))
+        print(json.dumps([planner_type, len(result.path), result.stats.get("direct")]))
+"""
+
+
+def test_a_goal_the_start_reaches_straight_is_planned_without_a_planner():
+    """A free straight edge from the start to the goal is the path (planner_stats direct),
+    also for the planners that fail on such goals by themselves: informed RRT* and SORRT*
+    raise on a goal equal to the start and sample for ever for one 0.05 rad from it, AORRTC
+    reports it invalid. In a child process: a planner that never returns fails the test."""
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", NEAR_GOAL_SCRIPT], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr[-2000:]
+    rows = [json.loads(line) for line in out.stdout.splitlines()]
+    assert len(rows) == 6 and all(row[1:] == [2, True] for row in rows), rows
+
+
 def test_prm_reuses_and_grows_its_roadmap_across_queries(world):
     from zenplan.planner import RoadmapCache
 
@@ -211,7 +272,7 @@ def test_prm_reuses_and_grows_its_roadmap_across_queries(world):
     options = PlannerOptions(type="prm", seed=7, time_limit=1.0)
     start, goal, folded = (world.configurations[k] for k in ("start", "goal", "folded"))
     first = plan(checker, start, goal, options, roadmaps)
-    second = plan(checker, folded, goal, options, roadmaps)
+    second = plan(checker, folded, start, options, roadmaps)   # (folded -> goal is straight)
     assert not first.stats["roadmap_reused"] and second.stats["roadmap_reused"]
     assert second.stats["roadmap_queries"] == 2
     assert second.stats["roadmap_milestones"] >= first.stats["roadmap_milestones"] > 0

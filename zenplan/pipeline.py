@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
+import math
 import threading
 import time
 from collections.abc import Callable
@@ -202,7 +203,14 @@ def _verify_and_track(request, response, timings, robot, checker, result, fricti
         if not verification.collision_free and request.timing.method in LAWS_LEAVING_THE_PATH:
             # the corner-cutting law's motion collides: follow the certified path exactly
             fallback = dataclasses.replace(request.timing, method="toppra")
-            traj = _time_law(result.path, robot, fallback)
+            try:
+                traj = _time_law(result.path, robot, fallback)
+            except InvalidRequest as e:     # what the request asks of the law toppra cannot
+                raise TimingFailed(
+                    f"the {request.timing.method} motion collides at t = "
+                    f"{verification.collision_time:.3f} s, and the motion along the certified "
+                    f"path that replaces it cannot keep it: {e.message}",
+                    field=e.field or "timing.method") from None
             response.limits = _limits(robot, fallback)
             traj, report, on_grid = _torque_check(robot, traj, request, result.path, friction,
                                                   response)
@@ -232,6 +240,12 @@ def _verify_and_track(request, response, timings, robot, checker, result, fricti
         tracking = tracking_run.result(traj)
     finally:
         timings["tracking"] = tracking_run.ms
+    if not (math.isfinite(tracking.max_error) and math.isfinite(tracking.rms_error)):
+        raise TimingFailed(
+            f"the tracking simulation diverged (its error is not finite): tracking.dt = "
+            f"{request.tracking.dt:g} s is too long a step for this arm with kp = "
+            f"{request.tracking.kp:g}, kd = {request.tracking.kd:g}", field="tracking.dt",
+            code=MoveItCode.CONTROL_FAILED)
     response.tracking = tracking.as_dict()
     # max-abs joint error over time, at the trajectory's own samples (for plots)
     response.tracking["error_trace"] = {

@@ -352,10 +352,20 @@ def planner_params_schema() -> list[dict]:
         POTENTIAL_FIELD_PARAMS,
         PlannerOptions,
     )
-    from zenplan.planner.registry import PLANNERS
+    from zenplan.planner.registry import PARAM_BOUNDS, PLANNERS
 
     json_type = {float: "number", int: "integer", bool: "boolean"}
-    tables = {name: {k: {"type": json_type[kind]} for k, (_, kind) in spec.params.items()}
+
+    def typed(name: str, kind: type) -> dict:
+        out = {"type": json_type[kind]}
+        if name in PARAM_BOUNDS:
+            low, high, excluded = PARAM_BOUNDS[name]
+            out["exclusiveMinimum" if excluded else "minimum"] = low
+            if math.isfinite(high):
+                out["maximum"] = high
+        return out
+
+    tables = {name: {k: typed(k, kind) for k, (_, kind) in spec.params.items()}
               for name, spec in PLANNERS.items()}
     tables[POTENTIAL_FIELD] = {
         k: {"type": json_type[kind], "description": doc,
