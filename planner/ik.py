@@ -35,6 +35,11 @@ STALL_RATIO = 0.999
 STALL_WINDOW = 15
 # solutions closer than this in every joint (rad) are one solution
 DEDUPE = 1e-3
+# while no restart has given a collision-free solution, restarts go on past `restarts` up to
+# this many in all (within the time limit): a pose the hand reaches among obstacles is often
+# reached first by configurations that collide (of 90 MotionBenchMaker Panda goal poses, 12
+# had none in 16 restarts)
+MAX_RESTARTS = 256
 
 
 def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
@@ -43,7 +48,8 @@ def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
     """Joint configurations (dof,) rad that put `goal.frame` at the goal pose.
 
     Damped least squares from `restarts` starts: `near` first when given (e.g. the start
-    state, clipped to the limits), then uniform in the joint limits drawn from `seed`.
+    state, clipped to the limits), then uniform in the joint limits drawn from `seed`; while
+    none has given a solution, further starts drawn alike, up to MAX_RESTARTS in all.
     Solutions are within tolerance, within limits and valid under `checker.is_valid`,
     deduplicated, at most `max_solutions`, sorted by joint distance to `near` (found order
     without it). Same seed, same solutions, unless `time_limit` (s) cuts the restarts short.
@@ -60,9 +66,9 @@ def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
         if near.shape != (robot.dof,) or not np.isfinite(near).all():
             raise ValueError(f"near must be a finite ({robot.dof},) configuration")
     rng = np.random.default_rng(seed)
-    starts = rng.uniform(lower, upper, size=(restarts, robot.dof))
+    first = rng.uniform(lower, upper, size=(restarts, robot.dof))
     if near is not None:
-        starts[0] = np.clip(near, lower, upper)
+        first[0] = np.clip(near, lower, upper)
 
     target = pin.SE3.Identity()
     target.translation = goal.position
@@ -74,9 +80,10 @@ def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
     solutions: list[np.ndarray] = []
     best = (math.inf, math.inf)
     tried = converged = 0
-    for q0 in starts:
+    while tried < restarts or (not solutions and tried < max(restarts, MAX_RESTARTS)):
         if time.monotonic() > deadline or len(solutions) >= max_solutions:
             break
+        q0 = first[tried] if tried < restarts else rng.uniform(lower, upper)
         tried += 1
         q, errors = _descend(model, data, fid, target, goal, q0, lower, upper, deadline)
         if _score(errors, goal) < _score(best, goal):
@@ -96,7 +103,7 @@ def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
                   + ("" if goal.orientation_xyzw is None else f", {best[1]:.3g} rad") + ")")
         raise InvalidGoal(f"goal pose of frame {goal.frame} at {np.round(goal.position, 4).tolist()} "
                           f"is unreachable or in collision: {detail} "
-                          f"({tried} of {restarts} restarts run, seed {seed})", field="goal.pose",
+                          f"({tried} restarts run, seed {seed})", field="goal.pose",
                           code=MoveItCode.GOAL_IN_COLLISION if converged else
                           MoveItCode.NO_IK_SOLUTION)
     if near is not None:

@@ -117,3 +117,33 @@ def test_srdf_disabled_pairs_are_never_reported():
             seen += 1
             assert frozenset((c.first, c.second)) not in disabled
     assert seen > 0
+
+
+def test_ik_restarts_go_on_until_a_pose_among_obstacles_has_a_free_solution(monkeypatch):
+    """The hand pose of MBM table_pick 5's goal: the first 16 restarts reach it only in
+    collision with the scene. Restarts go on (planner/ik.py MAX_RESTARTS) until one is free:
+    a valid configuration at the pose; capped at 16 the goal is INVALID_GOAL 'all in
+    collision'."""
+    import pinocchio as pin
+
+    from zenplan.errors import InvalidGoal
+    from zenplan.planner import ik
+    from zenplan.planner.goals import PoseGoal
+
+    folder = MBM / "problems" / "table_pick_panda"
+    world, start, goal = load(folder / "scene0005.yaml", folder / "request0005.yaml")
+    checker = CollisionChecker(world)
+    model, data = world.robot.model, world.robot.model.createData()
+    frame = model.getFrameId("panda_hand")
+    pin.framesForwardKinematics(model, data, goal)
+    pose = data.oMf[frame]
+    q = pin.Quaternion(pose.rotation)
+    target = PoseGoal("panda_hand", pose.translation.copy(), np.array([q.x, q.y, q.z, q.w]))
+    solutions = ik.solve_pose(checker, target, seed=1, near=start, time_limit=5.0)
+    for s in solutions:
+        assert checker.is_valid(s)
+        pin.framesForwardKinematics(model, data, s)
+        assert np.linalg.norm(data.oMf[frame].translation - pose.translation) <= 1e-3
+    monkeypatch.setattr(ik, "MAX_RESTARTS", 16)
+    with pytest.raises(InvalidGoal, match="all in collision"):
+        ik.solve_pose(checker, target, seed=1, near=start, time_limit=5.0)
