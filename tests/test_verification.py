@@ -144,6 +144,29 @@ def test_only_motions_on_one_certified_edge_skip_the_collision_check():
     assert list(np.flatnonzero(~on_one_edge(off, path))) == [2, 3, 10]
 
 
+def test_on_one_edge_in_chunks_answers_as_against_every_edge():
+    """on_one_edge takes samples a chunk at a time against the edges whose boxes meet the
+    chunk's: on random paths (revisited waypoints, samples along them in order, some off by
+    1 mm, some exactly at vertices, more samples than a chunk) it answers exactly as the
+    test of every sample against every edge."""
+    from zenplan.verify.check import ON_EDGE_CHUNK, _on_one_of, on_one_edge
+
+    rng = np.random.default_rng(0)
+    for trial in range(60):
+        dof, k = int(rng.integers(1, 8)), int(rng.integers(2, 60))
+        path = np.cumsum(rng.normal(size=(k, dof)), axis=0)
+        if trial % 3 == 0:
+            path[rng.integers(0, k)] = path[0]
+        s = np.sort(rng.uniform(0, k - 1, size=int(rng.integers(2, 3 * ON_EDGE_CHUNK))))
+        i = np.minimum(s.astype(int), k - 2)
+        q = path[i] + (s - i)[:, None] * (path[i + 1] - path[i])
+        if trial % 2:
+            q[rng.integers(0, len(q), 5)] += rng.normal(size=(5, dof)) * 1e-3
+        q[rng.integers(0, len(q))] = path[rng.integers(0, k)]
+        expected = _on_one_of(q, path[:-1], np.diff(path, axis=0))
+        np.testing.assert_array_equal(on_one_edge(q, path), expected)
+
+
 def test_torques_are_judged_at_the_verification_rate_not_at_the_samples():
     """planar2r_wall with a 1.5 kg payload at the tip and samples every 0.3 s, at the first
     planner seed whose kinematic TOPP-RA trajectory is within the effort limits at its

@@ -59,6 +59,8 @@ class VerificationReport:
 
 # rad: a sample this close to a certified edge (rounding) lies on it
 ON_EDGE = 1e-12
+# samples on_one_edge takes at a time
+ON_EDGE_CHUNK = 256
 
 
 def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
@@ -130,10 +132,29 @@ def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
 def on_one_edge(q: np.ndarray, path: np.ndarray) -> np.ndarray:
     """(N - 1,) bool: samples k and k + 1 of q (N, dof) both lie (within ON_EDGE rad) on one
     and the same edge of the waypoint path (K, dof), so the straight motion between them is
-    part of that edge."""
+    part of that edge.
+
+    A chunk of ON_EDGE_CHUNK samples at a time, against only the edges whose box (grown by
+    ON_EDGE) meets the chunk's: a sample on an edge lies in its box, so the answer is the
+    same as against every edge, in time and memory that do not grow with samples x edges
+    (an optimizing planner's unsimplified path of 888 waypoints under a 20 s trajectory
+    took 12 s and gigabytes)."""
     a, d = path[:-1], np.diff(path, axis=0)                        # (E, dof)
+    low, high = np.minimum(path[:-1], path[1:]) - ON_EDGE, np.maximum(path[:-1], path[1:]) + ON_EDGE
+    out = np.zeros(max(len(q) - 1, 0), dtype=bool)
+    for first in range(0, len(q) - 1, ON_EDGE_CHUNK):
+        block = q[first:first + ON_EDGE_CHUNK + 1]                  # the pairs first.. of it
+        near = np.flatnonzero(np.all((high >= block.min(axis=0)) & (low <= block.max(axis=0)),
+                                     axis=1))
+        if near.size:
+            out[first:first + len(block) - 1] = _on_one_of(block, a[near], d[near])
+    return out
+
+
+def _on_one_of(q: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """on_one_edge of the samples q (n, dof) against the edges a + s d, s in [0, 1]."""
     length2 = np.einsum("ed,ed->e", d, d)
     s = np.einsum("ned,ed->ne", q[:, None, :] - a[None], d) / np.where(length2 > 0, length2, 1.0)
-    nearest = a[None] + np.clip(s, 0.0, 1.0)[:, :, None] * d[None]  # (N, E, dof)
-    on = np.abs(q[:, None, :] - nearest).max(axis=2) <= ON_EDGE     # (N, E)
+    nearest = a[None] + np.clip(s, 0.0, 1.0)[:, :, None] * d[None]  # (n, E, dof)
+    on = np.abs(q[:, None, :] - nearest).max(axis=2) <= ON_EDGE     # (n, E)
     return (on[:-1] & on[1:]).any(axis=1)
