@@ -122,7 +122,7 @@ def roadmap_figure(args) -> None:
         spent, result = timed(start, goal, roadmaps, "reused")     # the first query builds it
         if k > 0:
             reused.append(spent)
-        if result is not None:
+        if result is not None and "roadmap_milestones" in result.stats:   # not a direct edge
             sizes.append(result.stats["roadmap_milestones"])
     (fresh_total, fresh_plan), (reused_total, reused_plan) = (np.median(fresh, axis=0) * 1e3,
                                                               np.median(reused, axis=0) * 1e3)
@@ -130,7 +130,8 @@ def roadmap_figure(args) -> None:
           f"roadmap per query {fresh_plan:.1f} ms planning, {fresh_total:.0f} ms with simplification "
           f"and re-validation; reused roadmap, queries 2-{len(pairs)}, {reused_plan:.1f} ms planning "
           f"({fresh_plan / reused_plan:.1f}x faster), {reused_total:.0f} ms in all "
-          f"({fresh_total / reused_total:.1f}x); roadmap {sizes[0]} -> {sizes[-1]} milestones; "
+          f"({fresh_total / reused_total:.1f}x); roadmap "
+          f"{f'{sizes[0]} -> {sizes[-1]}' if sizes else 'no'} milestones; "
           f"unsolved within {args.time_limit} s: {failed['new']} new, {failed['reused']} reused")
 
 
