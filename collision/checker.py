@@ -728,8 +728,8 @@ class CollisionChecker:
         stands between it and True (`finish_edge` then gives check_edge's answer; of the
         parts it leaves, 0.4% fail on the UR5's box scenes, 4% on the Panda's).
         For a planner growing trees, most of whose edges never become part of a path: it
-        certifies only the edges of the path it finds (planner/ompl_planner.py)."""
-        self._exact_left = math.inf
+        certifies only the edges of the path it finds (planner/ompl_planner.py). No exact
+        budget: outside check_edge, _exact_left is always infinite."""
         return self._check_edge(qa, qb, lazy=True)
 
     def _spend_exact(self) -> None:
@@ -778,7 +778,6 @@ class CollisionChecker:
 
     def finish_edge(self, edge: PendingEdge) -> bool:
         """The certification check_edge_lazily left of an edge: check_edge's answer."""
-        self._exact_left = math.inf
         return self._certify_pieces(edge.qa, edge.qb, edge.pieces)
 
     def _certify_pieces(self, qa: np.ndarray, qb: np.ndarray, pieces: np.ndarray) -> bool:

@@ -80,7 +80,7 @@ def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
     solutions: list[np.ndarray] = []
     best = (math.inf, math.inf)
     tried = converged = 0
-    while tried < restarts or (not solutions and tried < max(restarts, MAX_RESTARTS)):
+    while tried < restarts or (not solutions and tried < MAX_RESTARTS):
         if time.monotonic() > deadline or len(solutions) >= max_solutions:
             break
         q0 = first[tried] if tried < restarts else rng.uniform(lower, upper)

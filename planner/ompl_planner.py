@@ -16,7 +16,7 @@ from zenplan.collision import CollisionChecker
 from zenplan.collision.checker import PendingEdge
 from zenplan.errors import PlanningFailed, PlanningTimedOut
 from zenplan.planner.escape import confined, escape_path
-from zenplan.planner.options import PlannerOptions
+from zenplan.planner.options import PlannerOptions, run_seed
 from zenplan.planner.registry import PLANNERS
 from zenplan.planner.result import PlanResult
 
@@ -77,6 +77,13 @@ class _EdgeValidator(ob.MotionValidator):
         self.pending: dict[tuple[bytes, bytes], PendingEdge] = {}
         self.accepted_pending = 0     # motions accepted while pending (this query)
 
+    def begin_query(self) -> None:
+        """Forget the answers of earlier queries (the remembered motions are this query's)."""
+        self.certified.clear()
+        self.refused.clear()
+        self.pending.clear()
+        self.accepted_pending = 0
+
     def checkMotion(self, a, b) -> bool:
         if time.perf_counter() >= self.deadline:
             return False
@@ -131,6 +138,11 @@ class _EdgeValidator(ob.MotionValidator):
 
 def _edge_key(qa: np.ndarray, qb: np.ndarray) -> tuple[bytes, bytes]:
     return min((qa.tobytes(), qb.tobytes()), (qb.tobytes(), qa.tobytes()))
+
+
+def _path_states(path, dof: int) -> list[np.ndarray]:
+    """The states (dof,) rad of an OMPL path, in order."""
+    return [_to_array(path.getState(i), dof) for i in range(path.getStateCount())]
 
 
 def _to_array(state, dof: int) -> np.ndarray:
@@ -200,7 +212,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     """
     dof = checker.robot.dof
     spec = PLANNERS[options.type]
-    seed = options.seed if options.seed is not None else int(np.random.default_rng().integers(1, 2**31 - 1))
+    seed = run_seed(options.seed)
     # OMPL seeds every RNG it creates from this sequence: fresh objects per request
     # after setSeed make the run reproducible.
     ou.RNG.setSeed(seed)
@@ -224,10 +236,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     planner.setProblemDefinition(pdef)
     planner.setup()
 
-    validator.certified.clear()          # this query's answers only
-    validator.refused.clear()
-    validator.pending.clear()
-    validator.accepted_pending = 0
+    validator.begin_query()
     lazy = options.lazy and not spec.optimizing and not spec.multi_query
     restarts = [0]
     t0 = time.perf_counter()
@@ -299,14 +308,13 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
             validator.deadline, validator.exact_budget = math.inf, None
         simplify_stats["shortcuts_over_budget"] = checker.over_budget - over_budget
     simplify_time = time.perf_counter() - t1
-    waypoints = np.array([_to_array(path.getState(i), dof) for i in range(path.getStateCount())])
+    waypoints = np.array(_path_states(path, dof))
     end = goals[np.argmin(np.abs(goals - waypoints[-1]).max(axis=1))]
     waypoints[0], waypoints[-1] = start, end
     # re-validation: every edge of the returned path certified free, by the validator when it
     # certified this very edge (same end states to the bit), else here (the ends replaced
     # by the request's start and goal, say)
-    if not all(_edge_key(a, b) in validator.certified or checker.check_edge(a, b)
-               for a, b in zip(waypoints[:-1], waypoints[1:])):
+    if not validator.certify_path(list(waypoints)):
         raise PlanningFailed("the planner's path failed re-validation")
     stats = {"states_checked": setup.states_checked[0] - states_before,
              "edges_checked": validator.edges - edges_before, "waypoints": len(waypoints),
@@ -388,8 +396,7 @@ def _solve_certified(planner, pdef, spec, options: PlannerOptions, deadline: flo
         if not lazy or not pdef.hasExactSolution():
             return status
         path = pdef.getSolutionPath()
-        if validator.certify_path([_to_array(path.getState(i), dof)
-                                   for i in range(path.getStateCount())]):
+        if validator.certify_path(_path_states(path, dof)):
             return status
         restarts[0] += 1
         pdef.clearSolutionPaths()

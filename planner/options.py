@@ -82,6 +82,16 @@ class PlannerOptions:
         object.__setattr__(self, "params", MappingProxyType(dict(self.params or {})))
 
 
+def run_seed(seed: int | None) -> int:
+    """The seed a run uses: `seed`, or one drawn afresh when it is None (responses report
+    it, so the run can be repeated)."""
+    if seed is not None:
+        return seed
+    import numpy as np
+
+    return int(np.random.default_rng().integers(1, 2**31 - 1))
+
+
 def within(value: float, low: float, high: float, low_excluded: bool) -> bool:
     """low <= value <= high (low < value when low_excluded)."""
     return (value > low if low_excluded else value >= low) and value <= high

@@ -10,7 +10,7 @@ import numpy as np
 
 from zenplan.collision import CollisionChecker
 from zenplan.planner.ompl_planner import RoadmapCache, plan_ompl
-from zenplan.planner.options import POTENTIAL_FIELD, PlannerOptions
+from zenplan.planner.options import POTENTIAL_FIELD, PlannerOptions, run_seed
 from zenplan.planner.potential_field import plan_potential_field
 from zenplan.errors import PlanningFailed, PlanningTimedOut
 from zenplan.planner.result import PlanResult
@@ -73,9 +73,7 @@ def _direct(checker: CollisionChecker, start: np.ndarray, goal: np.ndarray,
     start = np.asarray(start, dtype=float)
     for k, g in enumerate(goals[np.argsort(np.linalg.norm(goals - start, axis=1))]):
         if checker.check_edge(start, g):
-            seed = options.seed if options.seed is not None else int(
-                np.random.default_rng().integers(1, 2**31 - 1))
-            return PlanResult(path=np.array([start, g]), seed=seed,
+            return PlanResult(path=np.array([start, g]), seed=run_seed(options.seed),
                               planning_time=time.perf_counter() - t0, simplify_time=0.0,
                               stats={"direct": True, "edges_checked": k + 1,
                                      "states_checked": 0, "waypoints": 2})

@@ -19,7 +19,7 @@ import pinocchio as pin
 
 from zenplan.collision import CollisionChecker
 from zenplan.errors import PlanningFailed, PlanningTimedOut
-from zenplan.planner.options import potential_field_params
+from zenplan.planner.options import potential_field_params, run_seed
 from zenplan.planner.result import PlanResult
 from zenplan.worlds.model import World
 
@@ -485,9 +485,7 @@ def plan_potential_field(checker: CollisionChecker, start: np.ndarray, goal: np.
     when the escape or iteration budget is spent, PlanningTimedOut at the time limit.
     """
     params = potential_field_params(getattr(options, "params", None))
-    seed = options.seed
-    if seed is None:
-        seed = int(np.random.default_rng().integers(1, 2**31 - 1))
+    seed = run_seed(options.seed)
     start, goal = np.array(start, dtype=float), np.array(goal, dtype=float)
     search = _Search(checker, start, goal, options, params, np.random.default_rng(seed))
     path = search.run()

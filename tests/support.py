@@ -39,6 +39,20 @@ def plate_world_file(folder: Path) -> Path:
     return path
 
 
+def random_edges(checker, seed: int, states: int, step: float, count: int | None = None):
+    """(qa, qb) edges, in order: qa each valid one of `states` states uniform in the joint
+    limits (the first `count` of them), qb a uniform step of up to `step` rad per joint from
+    it, clipped to the limits; all drawn from one generator seeded by `seed`."""
+    import numpy as np
+
+    robot = checker.robot
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(robot.lower, robot.upper, (states, robot.dof))
+    for qa in Q[checker.check_states(Q)][:count]:
+        qa = qa.copy()
+        yield qa, np.clip(qa + rng.uniform(-step, step, robot.dof), robot.lower, robot.upper)
+
+
 def free_port() -> int:
     """A TCP port on 127.0.0.1 that nothing listens on now."""
     with socket.socket() as s:

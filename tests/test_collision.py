@@ -6,7 +6,7 @@ from zenplan.collision import CollisionChecker, Contact, fast
 from zenplan.worlds import load_world
 
 from dense_check import DenseChecker
-from support import plate_world_file
+from support import plate_world_file, random_edges
 
 
 @pytest.fixture(scope="module")
@@ -259,13 +259,8 @@ def test_gaps_carried_from_groups_and_spheres_keep_thin_obstacles_found(tmp_path
     world = load_world(str(plate_world_file(tmp_path)))
     checker = CollisionChecker(world)
     dense = DenseChecker(world)
-    rng = np.random.default_rng(4)
-    Q = rng.uniform(world.robot.lower, world.robot.upper, (2000, 2))
-    free = Q[checker.check_states(Q)]
     cleared = colliding = 0
-    for qa in free[:400]:
-        qa = qa.copy()
-        qb = np.clip(qa + rng.uniform(-0.4, 0.4, 2), world.robot.lower, world.robot.upper)
+    for qa, qb in random_edges(checker, 4, 2000, 0.4, 400):
         collides = dense.path_collides(np.array([qa, qb]), 1e-3)
         colliding += collides
         count = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution,
@@ -286,12 +281,8 @@ def test_a_lazy_edge_check_finishes_as_check_edge_answers(tmp_path):
 
     world = load_world(str(plate_world_file(tmp_path)))
     checker = CollisionChecker(world)
-    rng = np.random.default_rng(4)
-    Q = rng.uniform(world.robot.lower, world.robot.upper, (4000, 2))
     pending = failed = 0
-    for qa in Q[checker.check_states(Q)][:1000]:
-        qa = qa.copy()
-        qb = np.clip(qa + rng.uniform(-0.6, 0.6, 2), world.robot.lower, world.robot.upper)
+    for qa, qb in random_edges(checker, 4, 4000, 0.6, 1000):
         lazy, eager = checker.check_edge_lazily(qa, qb), checker.check_edge(qa, qb)
         if isinstance(lazy, PendingEdge):
             pending += 1

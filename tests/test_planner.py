@@ -206,15 +206,11 @@ def test_a_lazily_taken_edge_that_fails_is_refused_and_the_search_goes_on(tmp_pa
     it, refuses the edge and goes on, several times; the path it returns is another, and
     free under the dense re-check. Eagerly the edge is refused at once: no restarts."""
     from zenplan.collision.checker import PendingEdge
-    from support import plate_world_file
+    from support import plate_world_file, random_edges
 
     plate = load_world(str(plate_world_file(tmp_path)))
     checker = CollisionChecker(plate)
-    rng = np.random.default_rng(4)
-    Q = rng.uniform(plate.robot.lower, plate.robot.upper, (4000, 2))
-    for qa in Q[checker.check_states(Q)]:
-        qa = qa.copy()
-        qb = np.clip(qa + rng.uniform(-0.6, 0.6, 2), plate.robot.lower, plate.robot.upper)
+    for qa, qb in random_edges(checker, 4, 4000, 0.6):
         edge = checker.check_edge_lazily(qa, qb)
         if (isinstance(edge, PendingEdge) and not checker.finish_edge(edge)
                 and checker.is_valid(qb)):
