@@ -465,7 +465,7 @@ class CollisionChecker:
                       l_joint=self._links[0], l_gfirst=self._links[3], l_glast=self._links[4],
                       g_first=self._groups[2], g_last=self._groups[3], pairs=self._pairs,
                       l_sweep=robot.l_sweep,
-                      t_meta=np.zeros((P, 6)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)),
+                      t_meta=np.zeros((P, 8)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)),
                       **self._witness_arrays())
         if tables:
             arrays.update(self._pair_tables(lambda: fast.pack(arrays), robot))
@@ -534,7 +534,7 @@ class CollisionChecker:
 
     def _pair_table_fields(self, packing, tables: dict) -> dict:
         P = len(self._pairs)
-        meta, grid, nodes, used = np.zeros((P, 6), dtype=np.int64), np.zeros((P, 6)), [], 0
+        meta, grid, nodes, used = np.zeros((P, 8), dtype=np.int64), np.zeros((P, 6)), [], 0
         packed = None
         for p, (a, b, c) in enumerate(self._pairs):
             if (a, b, c) not in tables:
@@ -543,7 +543,7 @@ class CollisionChecker:
             if tables[a, b, c] is None:
                 continue
             joints2, g, table = tables[a, b, c]
-            meta[p] = (1, joints2[0], g[0, 2], joints2[1], g[1, 2], used)
+            meta[p] = (1, joints2[0], g[0, 2], joints2[1], g[1, 2], used, g[0, 4], g[1, 4])
             grid[p] = (g[0, 0], g[0, 1], g[0, 3], g[1, 0], g[1, 1], g[1, 3])
             nodes.append(table)
             used += len(table)
@@ -1501,15 +1501,24 @@ def _pair_table(kernel, joints: list[int], lower: np.ndarray, upper: np.ndarray,
     lo, span = np.zeros(2), np.zeros(2)
     for m in used:
         lo[m], span[m] = lower[joints[m] - 1], upper[joints[m] - 1] - lower[joints[m] - 1]
+    # a revolute joint whose range spans a full turn or more: the pair's relative pose
+    # repeats every turn, so the table covers one turn and wraps (a UR arm's +-2 pi joints:
+    # a quarter of the nodes at the same spacing)
+    periodic = span >= 2 * np.pi
+    span = np.where(periodic, 2 * np.pi, span)
 
     def build(spacing):
         h, n, rho = np.ones(2), np.ones(2, dtype=np.int64), np.zeros(2)
         for m in used:
-            if span[m] > 0:          # a locked joint keeps one node and no cell
+            if periodic[m]:          # n nodes h apart around the turn, the last next to the first
+                n[m] = max(int(np.ceil(span[m] / spacing[m])), 2)
+                h[m] = span[m] / n[m]
+                rho[m] = h[m] / 2 * (1 + 1e-9)
+            elif span[m] > 0:        # a locked joint keeps one node and no cell
                 h[m] = min(spacing[m], span[m])
                 n[m] = int(np.ceil(span[m] / h[m])) + 1
                 rho[m] = h[m] / 2 * (1 + 1e-9)
-        grid = np.stack([lo, h, n, rho], axis=1)
+        grid = np.stack([lo, h, n, rho, periodic], axis=1)
         return grid, kernel(lo, h, n, rho)
 
     _, coarse = build(span / 15)

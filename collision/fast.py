@@ -20,8 +20,9 @@ Arrays, all float64 unless said (J joints incl. the universe, L links, G groups,
   pairs:   (P, 3) int: link pairs checked for self collision and the deepest joint both hang
            from; motion of that joint and its ancestors moves the pair rigidly, so a pair's
            spheres are grown only by the motion of the joints deeper than c.
-  tables:  pair clearance tables (see `pair_table`): meta (P, 6) int (has a table, joint 1,
-           nodes 1, joint 2 (0: none), nodes 2, first node), grid (P, 6) (first node angle,
+  tables:  pair clearance tables (see `pair_table`): meta (P, 8) int (has a table, joint 1,
+           nodes 1, joint 2 (0: none), nodes 2, first node, joint 1 periodic, joint 2
+           periodic: its nodes span one turn and wrap), grid (P, 6) (first node angle,
            spacing and cell half-width of joint 1, the same of joint 2), nodes (N, 3).
   witness: v_local (V, 3) surface points of the links in their joint frames (mesh hull
            vertices, box corners), link l's rows v_first[l]:v_last[l]; v_whole (L,) int:
@@ -318,26 +319,39 @@ def _table_clearance(q, meta, grid, nodes):
     (`pair_table`) or of its geometries (a table from convex pieces, pieces.pair_table), so
     on the distance of its geometries either way; -inf when q is outside the table's range."""
     j1, n1, j2, n2 = meta[1], meta[2], meta[3], meta[4]
-    i1 = _nearest_node(q[j1 - 1], grid[0], grid[1], grid[2], n1)
-    if i1 < 0:
+    u1 = _nearest_node(q[j1 - 1], grid[0], grid[1], grid[2], n1, meta[6])
+    if u1 == _OUTSIDE:
         return -np.inf
-    d1 = abs(q[j1 - 1] - (grid[0] + i1 * grid[1]))
-    i2, d2 = 0, 0.0
+    d1 = abs(q[j1 - 1] - (grid[0] + u1 * grid[1]))
+    u2, d2 = 0, 0.0
     if j2 > 0:
-        i2 = _nearest_node(q[j2 - 1], grid[3], grid[4], grid[5], n2)
-        if i2 < 0:
+        u2 = _nearest_node(q[j2 - 1], grid[3], grid[4], grid[5], n2, meta[7])
+        if u2 == _OUTSIDE:
             return -np.inf
-        d2 = abs(q[j2 - 1] - (grid[3] + i2 * grid[4]))
-    k = meta[5] + i1 * n2 + i2
+        d2 = abs(q[j2 - 1] - (grid[3] + u2 * grid[4]))
+    k = meta[5] + (u1 % n1) * n2 + u2 % n2
     return nodes[k, 0] - d1 * nodes[k, 1] - d2 * nodes[k, 2]
 
 
+_OUTSIDE = -(2 ** 62)
+"""_nearest_node's answer for a value outside a table's range."""
+
+
 @_inlined
-def _nearest_node(x, first, spacing, half, n):
-    """Index of the table node nearest x along one joint (nodes first + i spacing, i < n),
-    -1 when x is farther than `half` from it (outside the table's range; NaN too)."""
-    i = min(max(int(np.floor((x - first) / spacing + 0.5)), 0), n - 1)
-    return i if abs(x - (first + i * spacing)) <= half else -1
+def _nearest_node(x, first, spacing, half, n, periodic):
+    """The table node nearest x along one joint (nodes first + i spacing, i < n), as its
+    unwrapped index u (the node's angle is first + u spacing; its row is u mod n): for a
+    periodic joint (a revolute one whose range spans a full turn: n spacing = 2 pi, the
+    table covering one turn, as the pair's relative pose does) any integer, else within
+    0..n-1; _OUTSIDE when x is farther than `half` from a node (NaN too)."""
+    if not abs(x) < np.inf:
+        return _OUTSIDE
+    u = int(np.floor((x - first) / spacing + 0.5))
+    if not periodic:
+        u = min(max(u, 0), n - 1)
+        if not abs(x - (first + u * spacing)) <= half:
+            return _OUTSIDE
+    return u
 
 
 @_inlined
@@ -358,9 +372,9 @@ def _table_walk(qa, qb, lo, hi, meta, grid, nodes):
     x2, v2 = 0.0, 0.0
     if j2 > 0:
         x2, v2 = qa[j2 - 1], qb[j2 - 1] - qa[j2 - 1]
-    i1 = _nearest_node(x1 + lo * v1, grid[0], grid[1], grid[2], n1)
-    i2 = _nearest_node(x2 + lo * v2, grid[3], grid[4], grid[5], n2) if j2 > 0 else 0
-    if i1 < 0 or i2 < 0:
+    i1 = _nearest_node(x1 + lo * v1, grid[0], grid[1], grid[2], n1, meta[6])
+    i2 = _nearest_node(x2 + lo * v2, grid[3], grid[4], grid[5], n2, meta[7]) if j2 > 0 else 0
+    if i1 == _OUTSIDE or i2 == _OUTSIDE:
         return lo
     s = lo
     while True:
@@ -375,7 +389,7 @@ def _table_walk(qa, qb, lo, hi, meta, grid, nodes):
         elif j2 > 0 and v2 < 0:
             t2 = (c2 - grid[5] - x2) / v2
         t = min(hi, t1, t2)
-        k = meta[5] + i1 * n2 + i2
+        k = meta[5] + (i1 % n1) * n2 + i2 % n2
         worst = 0.0
         for u in (s, t):
             loss = abs(x1 + u * v1 - c1) * nodes[k, 1]
@@ -390,7 +404,7 @@ def _table_walk(qa, qb, lo, hi, meta, grid, nodes):
             i1 += 1 if v1 > 0 else -1
         if t2 <= t:
             i2 += 1 if v2 > 0 else -1
-        if i1 < 0 or i1 >= n1 or (j2 > 0 and (i2 < 0 or i2 >= n2)):
+        if (not meta[6] and not 0 <= i1 < n1) or (j2 > 0 and not meta[7] and not 0 <= i2 < n2):
             return t
         s = t
 
@@ -488,8 +502,9 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
     written out unhalved: halving cannot clear them there, and the exact layer certifies
     such a pair over a long stretch at about the cost of a short one.
 
-    Per state: a pass that stops at the first failure, then, when flags are needed, a pass
-    that marks every failure.
+    Per state: one pass marking every failure; a piece that may be halved first gets a
+    pass that stops at its first failure, and the marking pass only when halving cannot
+    help (every failure lasting).
 
     Along an edge, a link (or pair) found clear at s with a gap gamma stays clear over every
     piece (s', w') with |s' - s| + w' < gamma / rate, rate = l_below[l, 0] (l_below[a, c] +
@@ -587,7 +602,10 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
         for l in range(L):
             _place(T, l_joint[l], l_local[l], lcenters[l])
         free = True
-        for attempt in range(2):
+        # a piece to be halved needs no flags: a first pass stops at its first failure and
+        # a second, marking every failure, runs only when that one cannot be halved away;
+        # every other failing state needs its flags, so one pass marks them all
+        for attempt in range(0 if split else 1, 2):
             all_failures = attempt == 1
             free = True
             # every failure so far a pair whose spheres touch without growth (at the first

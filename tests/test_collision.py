@@ -187,14 +187,23 @@ def _base_link1_table(checker):
     return p, meta[p], grid[p], nodes
 
 
-def test_a_table_walk_proves_only_stretches_along_which_the_pair_is_apart(tmp_path):
+# the close robot with j1 and j2 turning twice round (as a UR arm's): its base/link1 table
+# covers one turn of each and wraps
+CLOSE_TURNING_URDF = (CLOSE_URDF.replace('lower="-1.5" upper="1.5"', 'lower="-6.2832" upper="6.2832"')
+                      .replace('lower="-0.5" upper="0.5"', 'lower="-6.2832" upper="6.2832"'))
+
+
+@pytest.mark.parametrize("turning", [False, True])
+def test_a_table_walk_proves_only_stretches_along_which_the_pair_is_apart(tmp_path, turning):
     """fast._table_walk on random lines through the close pair's table (base and link1,
     5 mm apart by design, with a bump they hit): every state of the stretch a walk proves
     has the table's pointwise bound above 0 and the pair's exact distance (independent FCL)
-    above 0; and walks prove most short lines whole, not just a start."""
-    world = _close_world(tmp_path)
+    above 0; and walks prove most short lines whole, not just a start. With joints of two
+    turns (turning) the table is periodic in both, and lines cross its wrap."""
+    world = _close_world(tmp_path, CLOSE_TURNING_URDF if turning else CLOSE_URDF)
     checker = CollisionChecker(world)
     _, meta, grid, nodes = _base_link1_table(checker)
+    assert tuple(meta[6:8]) == ((1, 1) if turning else (0, 0))
     dense = DenseChecker(world)
     base = [dense.objects[k] for k, link in enumerate(dense.links) if link == "base"]
     link1 = [dense.objects[k] for k, link in enumerate(dense.links) if link == "link1"]
@@ -214,18 +223,21 @@ def test_a_table_walk_proves_only_stretches_along_which_the_pair_is_apart(tmp_pa
             dense._place(q)
             assert min(fcl.distance(a, b, fcl.DistanceRequest(), fcl.DistanceResult())
                        for a in base for b in link1) > 0, (qa, qb, s)
-    assert whole >= 35           # of 60 short lines (measured: 146 of 200)
+    assert whole >= (25 if turning else 35)   # of 60 short lines (measured: 33 turning)
 
 
-def test_the_sphere_pass_carries_a_table_walk_along_an_edge(tmp_path):
+@pytest.mark.parametrize("turning", [False, True])
+def test_the_sphere_pass_carries_a_table_walk_along_an_edge(tmp_path, turning):
     """With link2 raised clear of the base, only the base/link1 pair is close by design:
     its spheres touch the base's wherever link1 goes, so without the table walk the sphere
     pass leaves every piece of an edge to the exact layer for that pair (the table bound at
     a piece is within the spheres' growth over it). Along edges whose walk proves the pair
     apart end to end, no piece the pass leaves is flagged for it; and every edge the pass
-    alone calls free is free under independent FCL every 1 mrad."""
-    world = _close_world(tmp_path, CLOSE_URDF.replace('<origin xyz="0.6 0 0.065"/>',
-                                                      '<origin xyz="0.6 0 0.4"/>'))
+    alone calls free is free under independent FCL every 1 mrad. Also with joints of two
+    turns, whose table wraps (edges of up to four turns cross it)."""
+    urdf = CLOSE_TURNING_URDF if turning else CLOSE_URDF
+    world = _close_world(tmp_path, urdf.replace('<origin xyz="0.6 0 0.065"/>',
+                                                '<origin xyz="0.6 0 0.4"/>'))
     checker = CollisionChecker(world)
     p, meta, grid, nodes = _base_link1_table(checker)
     column = len(checker.bodies) + p
@@ -233,9 +245,12 @@ def test_the_sphere_pass_carries_a_table_walk_along_an_edge(tmp_path):
     rng = np.random.default_rng(7)
     Q = rng.uniform(world.robot.lower, world.robot.upper, (400, 3))
     free = Q[checker.check_states(Q)]
+    # two turns' edges between random states are too long for a walk to prove whole:
+    # steps of up to 0.5 rad there, anywhere on the turns (the table wraps at -2 pi + 2 pi k)
+    edges = (random_edges(checker, 7, 400, 0.5, 80) if turning else
+             ((qa.copy(), qb.copy()) for qa, qb in zip(free[:80], free[1:81])))
     proven = cleared = 0
-    for qa, qb in zip(free[:80], free[1:81]):
-        qa, qb = qa.copy(), qb.copy()
+    for qa, qb in edges:
         count = fast.edge_check(qa, qb, checker._lower, checker._upper, checker.resolution,
                                 False, checker._sweep, *checker._args, checker._pieces,
                                 checker._piece_flags)
@@ -294,17 +309,20 @@ def test_a_lazy_edge_check_finishes_as_check_edge_answers(tmp_path):
     assert pending >= 3 and failed >= 1
 
 
-@pytest.mark.parametrize("joints", [1, 2])
-def test_a_table_walk_stops_only_where_the_tables_bound_fails(joints):
+@pytest.mark.parametrize("joints, periodic", [(1, False), (2, False), (1, True), (2, True)])
+def test_a_table_walk_stops_only_where_the_tables_bound_fails(joints, periodic):
     """fast._table_walk on random tables of one and two joints (nodes' clearances around
     zero, random slopes) against the table's own pointwise bound (fast._table_clearance),
     on lines that may leave the table's range: the bound is positive all along the stretch
     a walk proves, and where a walk stops, the bound fails (or the table ends) within the
-    next cell along the line."""
-    rng = np.random.default_rng(joints)
+    next cell along the line. A periodic table (nodes round one turn of each joint) on
+    lines of up to two turns: its bound repeats every turn."""
+    rng = np.random.default_rng(joints + 2 * periodic)
     n1, n2 = 21, (15 if joints == 2 else 1)
-    meta = np.array([1, 1, n1, 2 if joints == 2 else 0, n2, 0])
-    grid = np.array([-1.0, 0.1, 0.05] + ([-0.7, 0.1, 0.05] if joints == 2 else [0, 0, 0]))
+    meta = np.array([1, 1, n1, 2 if joints == 2 else 0, n2, 0, periodic, periodic and joints == 2])
+    h1, h2 = (2 * np.pi / n1, 2 * np.pi / n2) if periodic else (0.1, 0.1)
+    grid = np.array([-1.0, h1, h1 / 2] + ([-0.7, h2, h2 / 2] if joints == 2 else [0, 0, 0]))
+    reach = 2 * np.pi if periodic else 1.2
     whole = stopped = 0
     for _ in range(40):
         clearance = rng.uniform(0.004, 0.03, n1 * n2)
@@ -313,7 +331,12 @@ def test_a_table_walk_stops_only_where_the_tables_bound_fails(joints):
         slope2 = rng.uniform(0.0, 0.1, n1 * n2) if joints == 2 else np.zeros(n1 * n2)
         nodes = np.column_stack([clearance, slope1, slope2])
         for _ in range(10):
-            qa, qb = rng.uniform(-1.2, 1.2, 3), rng.uniform(-1.2, 1.2, 3)
+            qa = rng.uniform(-reach, reach, 3)
+            qb = qa + rng.uniform(-1.2, 1.2, 3) if periodic else rng.uniform(-reach, reach, 3)
+            if periodic:
+                turned = qa + 2 * np.pi * rng.integers(-2, 3, 3)
+                assert fast._table_clearance(turned, meta, grid, nodes) == pytest.approx(
+                    fast._table_clearance(qa, meta, grid, nodes), abs=1e-9)
             r = fast._table_walk(qa, qb, 0.0, 1.0, meta, grid, nodes)
             assert 0.0 <= r <= 1.0
 
@@ -327,6 +350,7 @@ def test_a_table_walk_stops_only_where_the_tables_bound_fails(joints):
                 continue
             stopped += 1
             speed = np.abs((qb - qa)[:joints]).max()
-            ahead = np.linspace(r, min(1.0, r + 0.1 / speed), 400)    # a cell along the line
+            cell = max(h1, h2) if joints == 2 else h1
+            ahead = np.linspace(r, min(1.0, r + cell / speed), 400)    # a cell along the line
             assert min(bound(s) for s in ahead) <= 1e-4, (qa, qb, r)
     assert whole > 30 and stopped > 100
