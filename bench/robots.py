@@ -16,8 +16,8 @@ Robots (ROBOTS below), each written as OUT/NAME/NAME.urdf and OUT/NAME/NAME.srdf
   problems run on both tell what fine meshes cost.
 - kinova_j2s6s200: the Kinova Jaco2 6-DoF arm with its two-finger hand (the hand mesh alone
   has tens of thousands of triangles). The shipped URDF's continuous joints become revolute
-  within their stated limits (+-2 pi rad: zenplan plans revolute and prismatic joints only)
-  and its fixed finger joints revolute again as on the real hand, outside the planning group.
+  within their stated limits (+-2 pi rad, what zenplan reads a continuous joint as too:
+  worlds/urdf.py) and its fixed finger joints revolute again as on the real hand, outside the planning group.
 
 Every robot gets a `tcp` link on a fixed joint: z along the approach direction, y along the
 fingers' opening, at the grasp point. The SRDF holds the planning group `arm` (a chain from

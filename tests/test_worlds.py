@@ -195,3 +195,58 @@ def test_link_visuals_read_shapes_poses_and_colours_and_name_unreadable_links(tm
     np.testing.assert_allclose(mesh.pose[:3, :3] @ [0, 0, 1], [1, 0, 0], atol=1e-12)
     assert sphere.rgba is None and sphere.shape.radius == 0.03
     assert list(unreadable) == ["tool"] and "missing.dae not found" in unreadable["tool"]
+
+
+# a planar arm on a wheeled base: the wheel (continuous, outside the group) is locked, j1
+# (continuous) plans over two turns each way, j2 is revolute; a post in front of the base
+# (at j1 = 0) blocks the way round through 0
+CONTINUOUS_URDF = """<robot name="endless">
+  <link name="base"><collision><origin xyz="0 0 -0.05"/><geometry><box size="0.2 0.2 0.1"/></geometry></collision></link>
+  <link name="wheel">{inertia}<collision><geometry><sphere radius="0.02"/></geometry></collision></link>
+  <link name="l1">{inertia}<collision><origin xyz="0.25 0 0"/><geometry><box size="0.5 0.05 0.05"/></geometry></collision></link>
+  <link name="l2">{inertia}<collision><origin xyz="0.2 0 0"/><geometry><box size="0.4 0.05 0.05"/></geometry></collision></link>
+  <joint name="wheel_joint" type="continuous"><parent link="base"/><child link="wheel"/>
+    <origin xyz="0 0.3 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 0 1"/>{limit}</joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.5 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="10" velocity="1"/></joint>
+</robot>"""
+INERTIA = ('<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" '
+           'ixz="0" iyz="0"/></inertial>')
+
+
+def _continuous_world(tmp_path, limit='<limit effort="10" velocity="1"/>'):
+    (tmp_path / "endless.urdf").write_text(CONTINUOUS_URDF.format(inertia=INERTIA, limit=limit))
+    (tmp_path / "endless.srdf").write_text(
+        '<robot name="endless"><group name="arm"><joint name="j1"/><joint name="j2"/></group>'
+        '</robot>')
+    (tmp_path / "w.toml").write_text(
+        'name = "endless"\n[robot]\nurdf = "endless.urdf"\nsrdf = "endless.srdf"\n'
+        'group = "arm"\n[[obstacles]]\nname = "post"\ntype = "box"\nsize = [0.1, 0.1, 1.0]\n'
+        'xyz = [0.6, 0.0, 0.3]\n')
+    return tmp_path / "w.toml"
+
+
+def test_continuous_joints_plan_as_revolute_over_two_turns_and_lock_outside_the_group(tmp_path):
+    """A continuous joint plans as a revolute one within +-2 pi (its velocity and effort
+    kept); one outside the group is locked. A motion from j1 = 2.5 to j1 = 3.8 rad crosses
+    pi (the arm pointing away from the post; the way round through 0 hits it); a continuous
+    planning joint without velocity and effort limits is named."""
+    from zenplan.pipeline import run
+
+    world = load_world(str(_continuous_world(tmp_path)))
+    robot = world.robot
+    assert robot.joint_names == ("j1", "j2")
+    np.testing.assert_allclose(robot.lower, [-2 * np.pi, -2.0])
+    np.testing.assert_allclose(robot.upper, [2 * np.pi, 2.0])
+    np.testing.assert_allclose(robot.velocity_limit, [1.0, 1.0])
+    assert dict(robot.locked) == {"wheel_joint": 0.0}
+    answer = run({"world": str(tmp_path / "w.toml"), "start": [2.5, 0.3], "goal": [3.8, -0.3],
+                  "planner": {"seed": 1}}).to_dict()
+    assert answer["status"] == "SUCCESS", answer["message"]
+    q = np.asarray(answer["trajectory"]["q"])
+    np.testing.assert_allclose(q[-1], [3.8, -0.3], atol=1e-9)
+    assert q[:, 0].min() >= 2.5 - 1e-6 and q[:, 0].max() <= 3.8 + 1e-6
+    with pytest.raises(WorldFileError, match="joint j1 needs <limit>"):
+        load_world(str(_continuous_world(tmp_path, limit="")))

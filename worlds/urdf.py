@@ -4,6 +4,12 @@ collision geometry.
 pinocchio gets the URDF with its <collision> and <visual> elements removed, so
 zenplan's capsule extension and unresolved mesh paths never reach urdfdom.
 Joints outside the planning group are locked (pinocchio's reduced model).
+A continuous joint (no position limits: a wheel, an endless wrist) is read as a revolute
+joint over CONTINUOUS_RANGE, two turns each way, with its own velocity and effort limits:
+the planner works on one real angle per joint (pinocchio's continuous joint has two, its
+cosine and sine), and two turns let a motion cross +-pi in either direction from anywhere
+within one turn of zero. Its pair clearance tables wrap every turn as for any revolute
+joint whose range spans one (collision/checker.py).
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from zenplan.worlds.model import LinkGeometry, LinkVisual, Robot, Shape
 from zenplan.worlds.srdf import Srdf
 
 DEFAULT_ACCELERATION_LIMIT = 10.0  # rad/s^2 (or m/s^2), when neither world nor request gives one
+CONTINUOUS_RANGE = 2 * math.pi     # rad, a continuous joint's limits: -CONTINUOUS_RANGE..+
 
 
 def _floats(text: str | None, n: int, where: str, default: float = 0.0) -> list[float]:
@@ -222,6 +229,8 @@ def load_robot(urdf_path: Path, *, base_pose: np.ndarray | None = None, accelera
     for joint in root.findall("joint"):
         if joint.find("parent") is None or joint.find("child") is None:
             raise WorldFileError(f"{urdf_path}: joint {joint.get('name')} needs <parent> and <child>")
+        if joint.get("type") == "continuous":
+            _as_revolute(joint)
     try:
         full = pin.buildModelFromXML(ET.tostring(root, encoding="unicode"))
     except (RuntimeError, ValueError) as e:
@@ -240,8 +249,8 @@ def load_robot(urdf_path: Path, *, base_pose: np.ndarray | None = None, accelera
 
     dof = model.nq
     if model.nq != model.nv or any(model.joints[j].nq != 1 for j in range(1, model.njoints)):
-        raise WorldFileError(f"{urdf_path}: planning joints must be revolute or prismatic "
-                             "(continuous and multi-DoF joints are not supported)")
+        raise WorldFileError(f"{urdf_path}: planning joints must be revolute, continuous or "
+                             "prismatic (multi-DoF joints are not supported)")
     accel = np.asarray(DEFAULT_ACCELERATION_LIMIT if acceleration_limit is None
                        else acceleration_limit, dtype=float)
     if accel.ndim == 0:
@@ -269,6 +278,20 @@ def load_robot(urdf_path: Path, *, base_pose: np.ndarray | None = None, accelera
                  disabled_pairs=frozenset(disabled),
                  locked=MappingProxyType({full.names[j]: v for j, v in locked.items()}),
                  source=str(urdf_path))
+
+
+def _as_revolute(joint: ET.Element) -> None:
+    """A continuous URDF joint turned, in place, into a revolute one over +-CONTINUOUS_RANGE
+    (its <limit>'s velocity and effort kept; 0 where it has none, which the limit checks
+    then name if the joint plans)."""
+    joint.set("type", "revolute")
+    limit = joint.find("limit")
+    if limit is None:
+        limit = ET.SubElement(joint, "limit")
+    for key in ("effort", "velocity"):      # urdfdom requires both of a revolute joint
+        limit.set(key, limit.get(key, "0"))
+    limit.set("lower", repr(-CONTINUOUS_RANGE))
+    limit.set("upper", repr(CONTINUOUS_RANGE))
 
 
 def _locked_values(full: pin.Model, planning: list[str], mimic: dict, values: dict) -> dict[int, float]:
