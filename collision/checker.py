@@ -1052,6 +1052,14 @@ class CollisionChecker:
                              self.bodies[self._geom_body[b]].name)
                 if d < best.distance:
                     best, where = Clearance(float(d), *names), s
+        for bound, b, o in self.rigid.deferred:     # the same in every state, as best's start
+            if bound >= best.distance:
+                break
+            for k in self._body_objects[b]:
+                d = self._world_clearance(states[0], k, o)
+                if d < best.distance:
+                    best, where = Clearance(float(d), self.bodies[b].name,
+                                            self._obstacle_names[o]), 0
         return best, where
 
     def _sphere_bounds(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -1126,13 +1134,18 @@ class RigidPairs:
     overlap, never reported as a collision; `zenplan check` lists them); world_free
     (bodies, obstacles) bool: base-fixed bodies clear of an obstacle, never checked again
     (those in contact stay checked, so every state reports them); clearance: the smallest
-    clearance among the pairs kept clear, part of every state's clearance.
+    clearance among the robot pairs kept clear and the base-fixed pairs measured, part of
+    every state's clearance; deferred: (lower bound, body, obstacle), by bound, of the
+    base-fixed pairs bounding spheres prove apart, measured only when a clearance could be
+    theirs (`CollisionChecker.min_clearance`; an FCL distance of a fine base mesh takes a
+    millisecond, and most obstacles are far from the base).
     """
 
     pairs: frozenset[tuple[int, int]]
     touching: tuple[tuple[str, str], ...]
     world_free: np.ndarray
     clearance: Clearance
+    deferred: tuple[tuple[float, int, int], ...] = ()
 
 
 def _rigid_pairs(world: World, bodies: list[_Body], candidates: list[tuple[int, int]],
@@ -1150,27 +1163,40 @@ def _rigid_pairs(world: World, bodies: list[_Body], candidates: list[tuple[int, 
     data = model.createData()
     pin.framesForwardKinematics(model, data, (world.robot.lower + world.robot.upper) / 2)
     objects = {}
-    for b in {*fixed, *(k for p in pairs for k in p)}:
-        placed = []
-        for g in bodies[b].geometries:
-            pose = data.oMf[bodies[b].frame].homogeneous @ g.pose
-            placed.append(fcl.CollisionObject(fcl_geometry(g.shape),
-                                              fcl.Transform(pose[:3, :3], pose[:3, 3])))
-        objects[b] = placed
+
+    def placed(b: int) -> list:
+        """FCL objects of body b's geometries at the middle of the ranges, made once."""
+        if b not in objects:
+            objects[b] = []
+            for g in bodies[b].geometries:
+                pose = data.oMf[bodies[b].frame].homogeneous @ g.pose
+                objects[b].append(fcl.CollisionObject(fcl_geometry(g.shape),
+                                                      fcl.Transform(pose[:3, :3], pose[:3, 3])))
+        return objects[b]
+
     touching = []
     for i, j in pairs:
-        d = min((_signed_distance(a, b) for a in objects[i] for b in objects[j]), default=np.inf)
+        d = _rigid_distance(bodies, i, j, data, placed)
         if d <= 0:
             touching.append((bodies[i].name, bodies[j].name))
         elif d < best.distance:
             best = Clearance(float(d), bodies[i].name, bodies[j].name)
+    deferred = []
     for b in fixed:
+        spheres = [_bounding_sphere(g.shape, data.oMf[bodies[b].frame].homogeneous @ g.pose)
+                   for g in bodies[b].geometries]
         for o, obstacle in enumerate(world.obstacles):
             if ignored[b, o] or obstacle.shape.kind in ("halfspace", "plane"):
                 continue
+            bound = min((_obstacle_bound(obstacle, centre) - radius
+                         for centre, radius in spheres), default=np.inf) - world.padding
+            if bound > 0:        # apart: the exact distance only if a clearance needs it
+                world_free[b, o] = True
+                deferred.append((float(bound), b, o))
+                continue
             exact = fcl.CollisionObject(fcl_geometry(obstacle.shape),
                                         fcl.Transform(obstacle.pose[:3, :3], obstacle.pose[:3, 3]))
-            d = min((_signed_distance(a, exact) for a in objects[b]), default=np.inf) - world.padding
+            d = min((_signed_distance(a, exact) for a in placed(b)), default=np.inf) - world.padding
             if d > 0:
                 world_free[b, o] = True
                 if d < best.distance:
@@ -1178,7 +1204,76 @@ def _rigid_pairs(world: World, bodies: list[_Body], candidates: list[tuple[int, 
     if touching:
         log.warning("%s: rigidly attached robot parts overlap and are never checked against "
                     "each other: %s", world.name, ", ".join(f"{a} - {b}" for a, b in touching))
-    return RigidPairs(frozenset(pairs), tuple(touching), world_free, best)
+    return RigidPairs(frozenset(pairs), tuple(touching), world_free, best,
+                      tuple(sorted(deferred)))
+
+
+_BOUNDING: dict[int, tuple] = {}
+BOUNDING_CACHE_SIZE = 4096
+
+
+def _bounding_sphere(shape: Shape, pose: np.ndarray) -> tuple[np.ndarray, float]:
+    """(world centre, radius) of a sphere containing the shape placed at pose (4x4); the
+    local sphere computed once per shape object (a mesh's from its vertices)."""
+    if id(shape) not in _BOUNDING:
+        if len(_BOUNDING) >= BOUNDING_CACHE_SIZE:
+            _BOUNDING.pop(next(iter(_BOUNDING)))
+        kind, centre = shape.kind, np.zeros(3)
+        if kind == "box":
+            radius = 0.5 * float(np.linalg.norm(shape.size))
+        elif kind == "sphere":
+            radius = shape.radius
+        elif kind == "capsule":
+            radius = shape.radius + 0.5 * shape.length
+        elif kind in ("cylinder", "cone"):
+            radius = float(np.hypot(shape.radius, 0.5 * shape.length))
+        elif kind == "mesh" and len(shape.vertices):
+            centre = 0.5 * (shape.vertices.min(axis=0) + shape.vertices.max(axis=0))
+            radius = float(np.linalg.norm(shape.vertices - centre, axis=1).max())
+        else:                   # unbounded or empty: no sphere contains it
+            radius = np.inf
+        # the shape is kept with the entry, so that its id stays its own
+        _BOUNDING[id(shape)] = (centre, radius, shape)
+    centre, radius, _ = _BOUNDING[id(shape)]
+    return pose[:3, :3] @ centre + pose[:3, 3], radius
+
+
+def _obstacle_bound(obstacle, point: np.ndarray) -> float:
+    """A lower bound (m) on the distance from a world point to a bounded obstacle (padding
+    not included): exact for a box, else from the obstacle's bounding sphere."""
+    if obstacle.shape.kind == "box":
+        local = obstacle.pose[:3, :3].T @ (point - obstacle.pose[:3, 3])
+        half = 0.5 * np.asarray(obstacle.shape.size)
+        return float(np.linalg.norm(np.maximum(np.abs(local) - half, 0.0)))
+    centre, radius = _bounding_sphere(obstacle.shape, obstacle.pose)
+    return float(np.linalg.norm(point - centre)) - radius
+
+
+_RIGID_DISTANCES: dict[tuple, tuple[float, tuple]] = {}
+RIGID_CACHE_SIZE = 4096
+
+
+def _rigid_distance(bodies: list[_Body], i: int, j: int, data: pin.Data, placed) -> float:
+    """The signed distance of bodies i and j, which keep their relative pose, as placed by data:
+    min over their geometries' pairs of `_signed_distance`, each pair computed once per
+    process for its two shapes at their two world poses (every world of one robot has the
+    same robot pairs; the fine meshes of a tool make each distance a millisecond).
+    placed(b): the FCL objects of the checker's body b, made when a pair is not known."""
+    body_a, body_b = bodies[i], bodies[j]
+    d = np.inf
+    for m, ga in enumerate(body_a.geometries):
+        pose_a = data.oMf[body_a.frame].homogeneous @ ga.pose
+        for n, gb in enumerate(body_b.geometries):
+            pose_b = data.oMf[body_b.frame].homogeneous @ gb.pose
+            key = (id(ga.shape), pose_a.tobytes(), id(gb.shape), pose_b.tobytes())
+            if key not in _RIGID_DISTANCES:
+                if len(_RIGID_DISTANCES) >= RIGID_CACHE_SIZE:
+                    _RIGID_DISTANCES.pop(next(iter(_RIGID_DISTANCES)))
+                # the shapes are kept with the entry, so that their ids stay theirs
+                _RIGID_DISTANCES[key] = (_signed_distance(placed(i)[m], placed(j)[n]),
+                                         (ga.shape, gb.shape))
+            d = min(d, _RIGID_DISTANCES[key][0])
+    return d
 
 
 def _common_ancestor(model: pin.Model, a: int, b: int) -> int:

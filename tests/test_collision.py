@@ -64,6 +64,54 @@ def test_allowed_link_obstacle_pair_is_never_checked():
     assert {c.first, c.second} != {"arm7_link0", "table"} and c.distance > 0.005
 
 
+BASE_URDF = """<robot name="based">
+  <link name="base"><collision><origin xyz="0 0 0.025"/><geometry><box size="1.0 0.05 0.05"/></geometry></collision></link>
+  <link name="link1"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0 0.25"/><geometry><box size="0.05 0.05 0.5"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link1"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>"""
+
+
+@pytest.mark.parametrize("beside", [0.04, 0.6])
+def test_base_obstacle_clearance_is_exact_whether_measured_at_load_or_when_needed(tmp_path, beside):
+    """The base (a 1 m bar, its bounding sphere 0.5 m round) against a box `beside` m to the
+    side of its middle (within the bounding sphere's reach at 0.04 m: measured at load;
+    beyond it at 0.6 m), a sphere off its end (beyond: measured only when a clearance needs
+    it) and a far one: every pair clear is never checked again, and the clearance of states whose arm
+    (a mast turning above the base) keeps away is the base's to the nearest obstacle,
+    exactly (independent FCL)."""
+    import fcl
+
+    from zenplan.collision.shapes import fcl_geometry
+
+    (tmp_path / "based.urdf").write_text(BASE_URDF)
+    (tmp_path / "w.toml").write_text(
+        '[robot]\nurdf = "based.urdf"\nacceleration_limits = [1.0]\n'
+        '[[obstacles]]\nname = "side"\ntype = "box"\nsize = [0.2, 0.2, 0.05]\n'
+        f'xyz = [0.0, {0.025 + 0.1 + beside}, 0.025]\n'
+        '[[obstacles]]\nname = "end"\ntype = "sphere"\nradius = 0.05\nxyz = [0.62, 0.0, 0.025]\n'
+        '[[obstacles]]\nname = "far"\ntype = "sphere"\nradius = 0.1\nxyz = [3.0, 3.0, 0.0]\n')
+    world = load_world(str(tmp_path / "w.toml"))
+    checker = CollisionChecker(world)
+    base = [b for b, body in enumerate(checker.bodies) if body.name == "base"][0]
+    assert checker._ignored[base].all(), "the base is clear of every obstacle: never checked"
+    beyond = {"end", "far"} | ({"side"} if beside > 0.5 else set())   # the bounding sphere
+    assert {world.obstacles[o].name for _, b, o in checker.rigid.deferred} == beyond
+    [g] = checker.bodies[base].geometries
+    bar = fcl.CollisionObject(fcl_geometry(g.shape), fcl.Transform(g.pose[:3, :3], g.pose[:3, 3]))
+    truth = {}
+    for o in world.obstacles:
+        other = fcl.CollisionObject(fcl_geometry(o.shape), fcl.Transform(o.pose[:3, :3], o.pose[:3, 3]))
+        truth[o.name] = fcl.distance(bar, other, fcl.DistanceRequest(), fcl.DistanceResult())
+    nearest = min(truth, key=truth.get)
+    assert nearest == ("side" if beside < 0.07 else "end")
+    states = np.array([[2.0], [2.5], [-2.0]])      # the mast over the base's far half
+    best, _ = checker.min_clearance(states)
+    assert {best.first, best.second} == {"base", nearest}
+    assert best.distance == pytest.approx(truth[nearest], abs=1e-9)
+
+
 RIGID_URDF = """<robot name="tooled">
   <link name="base"/>
   <link name="link1"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -117,6 +165,9 @@ def test_rigidly_attached_parts_are_checked_once(tmp_path):
         assert d == pytest.approx(checker.rigid.clearance.distance, abs=1e-9)
         assert checker.clearance(q).distance <= d + 1e-12
     assert checker.is_valid(np.array([0.0, 0.0]))   # the clamp's overlap is not a collision
+    again = CollisionChecker(world)           # its pairs' distances remembered: the same answer
+    assert (again.rigid.clearance, again.rigid.touching) == (checker.rigid.clearance,
+                                                             checker.rigid.touching)
 
 
 INERTIA = '<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'

@@ -76,18 +76,11 @@ def load(robot: str, scene: Path, request: Path):
 # planned in `make check`; the pipeline's verify stage takes seconds on these robots, so the
 # other problems are marked slow
 QUICK = {"box_kinova_j2s6s200/request0002", "cage_ur5_gripper_coarse/request0002"}
-# rrtconnect (seed 1) finds no path within TIME_LIMIT on these narrow passages yet, or only
-# close to it (cage_ur5_gripper): expected to fail until the planner gets through them
-TIMES_OUT = {f"{family}_{robot}/request0001" for family in ("box", "cage")
-             for robot in ("ur5_gripper", "ur5_gripper_coarse")}
 
 
 def _problem_param(robot, family, scene, request):
     name = f"{family}/{request.stem}"
     marks = [] if name in QUICK else [pytest.mark.slow]
-    if name in TIMES_OUT:
-        marks.append(pytest.mark.xfail(reason="rrtconnect times out on this narrow passage, "
-                                              "or nearly", strict=False))
     return pytest.param(robot, scene, request, id=name, marks=marks)
 
 
