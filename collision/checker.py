@@ -1052,11 +1052,13 @@ class CollisionChecker:
                              self.bodies[self._geom_body[b]].name)
                 if d < best.distance:
                     best, where = Clearance(float(d), *names), s
-        for bound, b, o in self.rigid.deferred:     # the same in every state, as best's start
+        # the base-fixed pairs measured only now: the same in every state, as best's start
+        anywhere = (self.robot.lower + self.robot.upper) / 2
+        for bound, b, o in self.rigid.deferred:
             if bound >= best.distance:
                 break
             for k in self._body_objects[b]:
-                d = self._world_clearance(states[0], k, o)
+                d = self._world_clearance(anywhere, k, o)
                 if d < best.distance:
                     best, where = Clearance(float(d), self.bodies[b].name,
                                             self._obstacle_names[o]), 0
