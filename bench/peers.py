@@ -61,7 +61,7 @@ from zenplan.request import parse_request
 from zenplan.tools.problems import load_problems
 from zenplan.tools.progress import Progress
 from zenplan.worlds import World
-from zenplan.worlds.model import Robot, Shape
+from zenplan.worlds.model import Robot, Shape, frame_id
 from zenplan.worlds.urdf import resolve_mesh_path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -188,7 +188,7 @@ def peer_scene(world: World, checker: CollisionChecker, *, own_meshes: bool = Fa
     data = robot.model.createData()
     q_mid = (robot.lower + robot.upper) / 2
     pin.framesForwardKinematics(robot.model, data, q_mid)
-    ours = data.oMf[robot.model.getFrameId(link)].homogeneous
+    ours = data.oMf[frame_id(robot.model, link)].homogeneous
     full_mid = reference.copy()
     full_mid[group_indices] = q_mid
     base = ours @ np.linalg.inv(np.asarray(scene.forwardKinematics(full_mid, link)))
@@ -351,7 +351,7 @@ class Agreement:
         pin.framesForwardKinematics(robot.model, data, q)
         full = peer.full(q)
         for link in sorted({g.link for g in robot.geometries}):
-            ours = data.oMf[robot.model.getFrameId(link)].homogeneous
+            ours = data.oMf[frame_id(robot.model, link)].homogeneous
             theirs = peer.base @ np.asarray(peer.scene.forwardKinematics(full, link))
             self.fk_error_m = max(self.fk_error_m, float(np.abs(ours[:3, 3] - theirs[:3, 3]).max()))
 

@@ -50,6 +50,7 @@ from pathlib import Path
 import numpy as np
 
 from zenplan.worlds.erd import erd_robots_dir
+from zenplan.worlds.model import frame_id
 
 ERD_PACKAGE = "package://example-robot-data/robots/"
 # a pair colliding in at least this fraction of the sampled states is "Always" in collision
@@ -242,7 +243,7 @@ def disabled_collisions(urdf_path: Path, *, samples: int, seed: int) -> dict[tup
     objects = {link: [] for link in links}
     for g in geometries:
         objects[g.link].append((fcl.CollisionObject(fcl_geometry(g.shape)), g.pose,
-                                model.getFrameId(g.link)))
+                                frame_id(model, g.link)))
     hits = dict.fromkeys(pairs, 0)
     rng = np.random.default_rng(seed)
     request = fcl.CollisionRequest()

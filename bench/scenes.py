@@ -54,6 +54,7 @@ from zenplan.errors import InvalidGoal
 from zenplan.planner.goals import PoseGoal
 from zenplan.planner.ik import solve_pose
 from zenplan.tools.progress import Progress
+from zenplan.worlds.model import frame_id
 from zenplan.worlds.moveit import moveit_world
 from zenplan.worlds.srdf import load_srdf
 from zenplan.worlds.urdf import group_joints
@@ -136,13 +137,13 @@ def robot_setup(urdf: Path, srdf: Path, group: str = "arm", start_state: str = "
     data = model.createData()
     if not model.existFrame(tcp):
         raise SystemExit(f"{urdf}: no frame {tcp!r} for the tcp")
-    fid = model.getFrameId(tcp)
+    fid = frame_id(model, tcp)
     pin.framesForwardKinematics(model, data, start)
     to_tcp = data.oMf[fid].inverse()
     last = model.frames[fid].parentJoint
     points = []
     for g in robot.geometries:
-        frame = model.getFrameId(g.link)
+        frame = frame_id(model, g.link)
         if model.frames[frame].parentJoint != last:
             continue
         T = (to_tcp * data.oMf[frame]).homogeneous @ g.pose

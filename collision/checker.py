@@ -40,7 +40,7 @@ from zenplan.collision import pieces as pieces_module
 from zenplan.collision.pieces import PieceSet, certify_pair, certify_world_pieces, pair_table, shape_pieces
 from zenplan.collision.shapes import fcl_geometry, grown, inflatable, mesh_hull, world_plane
 from zenplan.collision.spheres import link_spheres
-from zenplan.worlds.model import PRIMITIVE_KINDS, Placed, Shape, World, joint_axes
+from zenplan.worlds.model import PRIMITIVE_KINDS, Placed, Shape, World, frame_id, joint_axes
 
 log = logging.getLogger("zenplan.collision")
 compiling.listen()
@@ -1294,10 +1294,10 @@ def _bodies(world: World) -> list[_Body]:
     by_link: dict[str, list[Placed]] = {}
     for g in world.robot.geometries:
         by_link.setdefault(g.link, []).append(g)
-    bodies = [_Body(name=link, link=link, frame=model.getFrameId(link), geometries=tuple(gs))
+    bodies = [_Body(name=link, link=link, frame=frame_id(model, link), geometries=tuple(gs))
               for link, gs in by_link.items()]
     for a in world.attachments:
-        bodies.append(_Body(name=a.name, link=a.link, frame=model.getFrameId(a.link),
+        bodies.append(_Body(name=a.name, link=a.link, frame=frame_id(model, a.link),
                             geometries=(Placed(a.name, a.shape, a.pose),)))
     return bodies
 

@@ -11,6 +11,7 @@ import numpy as np
 import pinocchio as pin
 
 from zenplan.errors import InvalidRequest
+from zenplan.worlds.model import frame_id
 
 
 def with_point_mass(model: pin.Model, frame: str, mass: float, offset=None) -> pin.Model:
@@ -37,7 +38,7 @@ def with_point_mass(model: pin.Model, frame: str, mass: float, offset=None) -> p
     heavy = pin.Model(model)
     if mass == 0.0:
         return heavy
-    f = heavy.frames[heavy.getFrameId(frame)]
+    f = heavy.frames[frame_id(heavy, frame)]
     lever = f.placement.act(at)        # in the parent joint's frame
     joint = f.parentJoint
     heavy.inertias[joint] = heavy.inertias[joint] + pin.Inertia(float(mass), lever,

@@ -21,6 +21,7 @@ import pinocchio as pin
 
 from zenplan.errors import InvalidGoal, InvalidRequest, MoveItCode
 from zenplan.planner.goals import PoseGoal
+from zenplan.worlds.model import frame_id
 
 # damping lambda of the least-squares step (m or rad): bounds steps near singularities
 DAMPING = 0.05
@@ -153,7 +154,7 @@ def _score(errors: tuple[float, float], goal: PoseGoal) -> float:
 
 def _frame_id(model, name: str) -> int:
     if model.existFrame(name):
-        return model.getFrameId(name)
+        return frame_id(model, name)
     links = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
     shown = links if len(links) <= 10 else [*links[:4], "...", *links[-4:]]
     raise InvalidRequest(f"goal.pose.frame: robot {model.name} has no frame {name!r}; "

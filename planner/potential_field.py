@@ -21,7 +21,7 @@ from zenplan.collision import CollisionChecker
 from zenplan.errors import PlanningFailed, PlanningTimedOut
 from zenplan.planner.options import potential_field_params, run_seed
 from zenplan.planner.result import PlanResult
-from zenplan.worlds.model import World
+from zenplan.worlds.model import World, frame_id
 
 # m: below this clearance the repulsive potential continues along its tangent (C1): finite,
 # and still pushing out balls that overlap an obstacle's bounding shape (cones, meshes)
@@ -314,7 +314,7 @@ def _control_points(world: World) -> tuple[np.ndarray, np.ndarray, np.ndarray, l
     shapes += [(a.name, a.link, a.shape, a.pose) for a in world.attachments]
     joint, local, radius, body = [], [], [], []
     for name, link, shape, pose in shapes:
-        frame = model.frames[model.getFrameId(link)]
+        frame = model.frames[frame_id(model, link)]
         centers, radii = _shape_points(shape)
         in_joint = frame.placement.homogeneous @ pose
         local += list(centers @ in_joint[:3, :3].T + in_joint[:3, 3])

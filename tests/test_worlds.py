@@ -250,3 +250,35 @@ def test_continuous_joints_plan_as_revolute_over_two_turns_and_lock_outside_the_
     assert q[:, 0].min() >= 2.5 - 1e-6 and q[:, 0].max() <= 3.8 + 1e-6
     with pytest.raises(WorldFileError, match="joint j1 needs <limit>"):
         load_world(str(_continuous_world(tmp_path, limit="")))
+
+
+def test_a_link_and_a_joint_of_one_name_load_and_the_link_is_meant(tmp_path):
+    """Some URDFs name a fixed joint after its child link (the Unitree Z1's gripperStator);
+    pinocchio then has two frames of that name. The link's is the one zenplan uses: the
+    checker's bodies, a payload, IK to the frame."""
+    from zenplan.collision import CollisionChecker
+    from zenplan.planner.goals import PoseGoal
+    from zenplan.planner.ik import solve_pose
+
+    urdf = CONTINUOUS_URDF.format(inertia=INERTIA, limit='<limit effort="10" velocity="1"/>')
+    wheel = urdf[urdf.index('  <link name="wheel">'):urdf.index('  <link name="l1">')]
+    wheel_joint = urdf[urdf.index('  <joint name="wheel_joint"'):urdf.index('  <joint name="j1"')]
+    urdf = urdf.replace(wheel, "").replace(wheel_joint, "")      # every joint plans here
+    urdf = urdf.replace("</robot>", '<link name="tool"><collision><geometry><sphere radius="0.03"/>'
+                        '</geometry></collision></link><joint name="tool" type="fixed">'
+                        '<parent link="l2"/><child link="tool"/><origin xyz="0.45 0 0"/></joint></robot>')
+    (tmp_path / "named.urdf").write_text(urdf)
+    (tmp_path / "w.toml").write_text('[robot]\nurdf = "named.urdf"\n')
+    world = load_world(str(tmp_path / "w.toml"))
+    checker = CollisionChecker(world)
+    assert "tool" in [b.name for b in checker.bodies]
+    assert checker.is_valid(np.array([0.0, 1.0]))
+    # the tool 0.95 m out along the stretched arm (j1 = j2 = 0): IK finds a state putting it there
+    goal = PoseGoal("tool", np.array([0.5 + 0.45, 0.0, 0.3]))
+    [q, *_] = solve_pose(checker, goal, seed=1)
+    import pinocchio as pin
+    model, data = world.robot.model, world.robot.model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    tool = [f for f in range(len(model.frames)) if model.frames[f].name == "tool"
+            and model.frames[f].type == pin.FrameType.BODY][0]
+    np.testing.assert_allclose(data.oMf[tool].translation, goal.position, atol=2e-3)

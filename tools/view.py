@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from zenplan.errors import UsageError, ZenplanError
+from zenplan.worlds.model import frame_id
 
 if TYPE_CHECKING:
     from zenplan.worlds import World
@@ -168,7 +169,7 @@ def frame_poses(model, q: np.ndarray, names) -> dict[str, np.ndarray]:
     import pinocchio as pin
 
     data = model.createData()
-    ids = {name: model.getFrameId(name) for name in names}
+    ids = {name: frame_id(model, name) for name in names}
     out = {name: np.empty((len(q), 4, 4)) for name in names}
     for k, qk in enumerate(q):
         pin.framesForwardKinematics(model, data, qk)

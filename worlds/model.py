@@ -130,6 +130,16 @@ class World:
     source: str = ""
 
 
+def frame_id(model: pin.Model, name: str) -> int:
+    """Id of the model frame `name`: the link's (pinocchio's BODY frame) when a link has that
+    name, else the one frame that has it. pinocchio's getFrameId(name) refuses a name that a
+    link and a joint share, as they do in some URDFs (the Unitree Z1's link and fixed joint
+    gripperStator); a link is what zenplan means by the name."""
+    if model.existFrame(name, pin.FrameType.BODY):
+        return model.getFrameId(name, pin.FrameType.BODY)
+    return model.getFrameId(name)
+
+
 def joint_axes(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
     """(axis (J, 3), prismatic (J,) bool) of each joint of a model with one-dof joints, in
     the joint's own frame (row 0, the universe: zeros), from its motion subspace S: the

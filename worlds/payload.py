@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 
-from zenplan.worlds.model import Attachment, Robot, World
+from zenplan.worlds.model import Attachment, Robot, World, frame_id
 
 
 def with_payload(robot: Robot, attachments: tuple[Attachment, ...]) -> Robot:
@@ -18,7 +18,7 @@ def with_payload(robot: Robot, attachments: tuple[Attachment, ...]) -> Robot:
         return robot
     model = pin.Model(robot.model)
     for a in heavy:
-        frame = model.frames[model.getFrameId(a.link)]
+        frame = model.frames[frame_id(model, a.link)]
         at = frame.placement * pin.SE3(a.pose[:3, :3], a.pose[:3, 3])
         joint = frame.parentJoint
         model.inertias[joint] = model.inertias[joint] + pin.Inertia(a.mass, at.translation,
