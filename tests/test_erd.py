@@ -16,7 +16,9 @@ except importlib.metadata.PackageNotFoundError:
 
 
 @pytest.mark.skipif(not HAVE_ERD, reason="example-robot-data not installed (pip install 'zenplan[robots]')")
-@pytest.mark.parametrize("name, dof", [("erd:panda", 8), ("erd:ur5", 6)])  # panda: finger 2 mimics 1
+# panda: finger 2 mimics 1; z1: its gripper joint plans too, and a link and a fixed joint
+# share the name gripperStator
+@pytest.mark.parametrize("name, dof", [("erd:panda", 8), ("erd:ur5", 6), ("erd:z1", 7)])
 def test_erd_robots_load_and_check(name, dof):
     zero = [0.0] * dof
     result = check({"world": name, "start": zero, "goal": zero})

@@ -11,12 +11,16 @@ from pathlib import Path
 
 from zenplan.errors import UnknownWorld
 
-# name -> (description folder, URDF, SRDF or None)
+# name -> (description folder, URDF, SRDF or None; paths within the folder)
 ERD_ROBOTS = {
-    "panda": ("panda_description", "panda.urdf", "panda.srdf"),
-    "ur3": ("ur_description", "ur3_robot.urdf", None),
-    "ur5": ("ur_description", "ur5_robot.urdf", "ur5.srdf"),
-    "ur10": ("ur_description", "ur10_robot.urdf", None),
+    "panda": ("panda_description", "urdf/panda.urdf", "srdf/panda.srdf"),
+    "ur3": ("ur_description", "urdf/ur3_robot.urdf", None),
+    "ur5": ("ur_description", "urdf/ur5_robot.urdf", "srdf/ur5.srdf"),
+    "ur10": ("ur_description", "urdf/ur10_robot.urdf", None),
+    "xarm7": ("xarm_description", "urdf/xarm7.urdf", "srdf/xarm7.srdf"),
+    "z1": ("z1_description", "urdf/z1.urdf", "srdf/z1.srdf"),
+    "so100": ("so_arm_description", "urdf/so100.urdf", None),
+    "so101": ("so_arm_description", "urdf/so101.urdf", None),
 }
 PREFIX = "erd:"
 
@@ -28,7 +32,7 @@ def erd_paths(name: str) -> tuple[Path, Path | None]:
                            f"{', '.join(PREFIX + n for n in ERD_ROBOTS)}", field="world")
     robots = erd_robots_dir(f"{PREFIX}{name}")
     folder, urdf, srdf = ERD_ROBOTS[name]
-    return robots / folder / "urdf" / urdf, (robots / folder / "srdf" / srdf) if srdf else None
+    return robots / folder / urdf, (robots / folder / srdf) if srdf else None
 
 
 def erd_robots_dir(needed_by: str = "this") -> Path:
