@@ -56,6 +56,14 @@ def test_collision_measures_a_test_robots_scenes():
     assert "| box_ur5_gripper |" in out
 
 
+@pytest.mark.skipif(missing_robots_extra() is not None,
+                    reason="the example-robot-data arms need the optional robots extra "
+                           "(pip install 'zenplan[robots]')")
+def test_erd_smoke_runs_an_arm_through_the_pipeline():
+    out = bench("erd_smoke.py", "--robots", "z1", "--problems", "1")
+    assert "| erd:z1 | 7 |" in out and "| 1/1 |" in out
+
+
 @pytest.mark.mbm
 def test_planners_and_the_prm_roadmap_figure():
     # the roadmap figure's PRM queries once hung for ever (goals after the first taken on
