@@ -34,7 +34,7 @@ from zenplan import compiling
 from zenplan.collision import fast
 from zenplan.collision.defaults import DEFAULT_RESOLUTION
 from zenplan.collision.disk_cache import cached
-from zenplan.collision.hulls import MARGIN, Hulls
+from zenplan.collision.hulls import MARGIN, Hulls, bounding_sphere
 from zenplan.collision.layer_stats import LayerStats
 from zenplan.collision import pieces as pieces_module
 from zenplan.collision.pieces import PieceSet, certify_pair, certify_world_pieces, pair_table, shape_pieces
@@ -1185,13 +1185,13 @@ def _rigid_pairs(world: World, bodies: list[_Body], candidates: list[tuple[int, 
             best = Clearance(float(d), bodies[i].name, bodies[j].name)
     deferred = []
     for b in fixed:
-        spheres = [_bounding_sphere(g.shape, data.oMf[bodies[b].frame].homogeneous @ g.pose)
+        spheres = [bounding_sphere(g.shape, data.oMf[bodies[b].frame].homogeneous @ g.pose)
                    for g in bodies[b].geometries]
         for o, obstacle in enumerate(world.obstacles):
             if ignored[b, o] or obstacle.shape.kind in ("halfspace", "plane"):
                 continue
-            bound = min((_obstacle_bound(obstacle, centre) - radius
-                         for centre, radius in spheres), default=np.inf) - world.padding
+            bound = min((_obstacle_bound(obstacle, sphere[:3]) - sphere[3] for sphere in spheres),
+                        default=np.inf) - world.padding
             if bound > 0:        # apart: the exact distance only if a clearance needs it
                 world_free[b, o] = True
                 deferred.append((float(bound), b, o))
@@ -1210,36 +1210,6 @@ def _rigid_pairs(world: World, bodies: list[_Body], candidates: list[tuple[int, 
                       tuple(sorted(deferred)))
 
 
-_BOUNDING: dict[int, tuple] = {}
-BOUNDING_CACHE_SIZE = 4096
-
-
-def _bounding_sphere(shape: Shape, pose: np.ndarray) -> tuple[np.ndarray, float]:
-    """(world centre, radius) of a sphere containing the shape placed at pose (4x4); the
-    local sphere computed once per shape object (a mesh's from its vertices)."""
-    if id(shape) not in _BOUNDING:
-        if len(_BOUNDING) >= BOUNDING_CACHE_SIZE:
-            _BOUNDING.pop(next(iter(_BOUNDING)))
-        kind, centre = shape.kind, np.zeros(3)
-        if kind == "box":
-            radius = 0.5 * float(np.linalg.norm(shape.size))
-        elif kind == "sphere":
-            radius = shape.radius
-        elif kind == "capsule":
-            radius = shape.radius + 0.5 * shape.length
-        elif kind in ("cylinder", "cone"):
-            radius = float(np.hypot(shape.radius, 0.5 * shape.length))
-        elif kind == "mesh" and len(shape.vertices):
-            centre = 0.5 * (shape.vertices.min(axis=0) + shape.vertices.max(axis=0))
-            radius = float(np.linalg.norm(shape.vertices - centre, axis=1).max())
-        else:                   # unbounded or empty: no sphere contains it
-            radius = np.inf
-        # the shape is kept with the entry, so that its id stays its own
-        _BOUNDING[id(shape)] = (centre, radius, shape)
-    centre, radius, _ = _BOUNDING[id(shape)]
-    return pose[:3, :3] @ centre + pose[:3, 3], radius
-
-
 def _obstacle_bound(obstacle, point: np.ndarray) -> float:
     """A lower bound (m) on the distance from a world point to a bounded obstacle (padding
     not included): exact for a box, else from the obstacle's bounding sphere."""
@@ -1247,8 +1217,8 @@ def _obstacle_bound(obstacle, point: np.ndarray) -> float:
         local = obstacle.pose[:3, :3].T @ (point - obstacle.pose[:3, 3])
         half = 0.5 * np.asarray(obstacle.shape.size)
         return float(np.linalg.norm(np.maximum(np.abs(local) - half, 0.0)))
-    centre, radius = _bounding_sphere(obstacle.shape, obstacle.pose)
-    return float(np.linalg.norm(point - centre)) - radius
+    sphere = bounding_sphere(obstacle.shape, obstacle.pose)
+    return float(np.linalg.norm(point - sphere[:3]) - sphere[3])
 
 
 _RIGID_DISTANCES: dict[tuple, tuple[float, tuple]] = {}

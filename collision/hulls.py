@@ -73,6 +73,11 @@ def reach(shape: Shape) -> float:
     return float(np.hypot(shape.radius, shape.length / 2))      # cylinder, cone
 
 
+# per mesh shape, for as long as it lives: its bounding sphere in its own frame (centre,
+# radius), which every new world of a robot with fine meshes would otherwise measure again
+_MESH_SPHERES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def bounding_sphere(shape: Shape, pose: np.ndarray) -> np.ndarray:
     """(centre, radius) of a sphere around a shape placed at pose (infinite for halfspaces
     and planes)."""
@@ -80,9 +85,11 @@ def bounding_sphere(shape: Shape, pose: np.ndarray) -> np.ndarray:
     if shape.kind in ("halfspace", "plane"):
         return np.array([0.0, 0.0, 0.0, np.inf])
     if shape.kind == "mesh":
-        v = np.asarray(shape.vertices)
-        centre = 0.5 * (v.min(axis=0) + v.max(axis=0))
-        radius = float(np.linalg.norm(v - centre, axis=1).max())
+        if shape not in _MESH_SPHERES:
+            v = np.asarray(shape.vertices)
+            centre = 0.5 * (v.min(axis=0) + v.max(axis=0))
+            _MESH_SPHERES[shape] = (centre, float(np.linalg.norm(v - centre, axis=1).max()))
+        centre, radius = _MESH_SPHERES[shape]
         return np.array([*(pose[:3, :3] @ centre + t), radius])
     return np.array([*t, reach(shape)])
 
