@@ -14,9 +14,10 @@ The model of a pinocchio `Model` is packed once into plain arrays (`pack`, a
   tracking          the whole closed-loop simulation of `dynamics.tracking` in one call:
                     `simulate`.
 
-Spatial vectors follow pinocchio's layout and its local convention: a motion is
-(linear, angular), a force (force, moment), each body's quantities in its joint frame; the
-base acceleration is -model.gravity, so gravity enters every algorithm as pinocchio's does.
+Spatial vectors follow pinocchio's layout: a motion is (linear, angular), a force (force,
+moment). RNEA and CRBA work in each body's joint frame (pinocchio's local convention), ABA in
+world axes at the world origin (as pinocchio's aba). The base acceleration is
+-model.gravity, so gravity enters every algorithm as pinocchio's does.
 Rotor inertias (`model.armature`) are added to M's diagonal, as pinocchio's rnea, aba and
 crba do. Supported joints: revolute about any axis (pinocchio RX, RY, RZ, RevoluteUnaligned)
 and prismatic (PX, PY, PZ, PrismaticUnaligned), one coordinate each (nq == nv); for any
@@ -80,6 +81,9 @@ class RigidBodyArrays:
       mass m, centre of mass c (m), rotational inertia I_c about c.
     armature: (dof,) float64 kg m^2 (kg for prismatic): rotor inertia on M's diagonal.
     gravity: (6,) float64, model.gravity as a motion (linear m/s^2, angular rad/s^2).
+    mass: (B,) float64 kg, com: (B, 3) float64 m (in the joint frame), rotational_inertia:
+      (B, 3, 3) float64 kg m^2 about the centre of mass: the same inertias in parts, which
+      ABA turns into world axes.
     Every array is read-only.
     """
 
@@ -92,6 +96,9 @@ class RigidBodyArrays:
     spatial_inertia: np.ndarray
     armature: np.ndarray
     gravity: np.ndarray
+    mass: np.ndarray
+    com: np.ndarray
+    rotational_inertia: np.ndarray
 
     @property
     def dof(self) -> int:
@@ -155,6 +162,9 @@ def _pack(model: pin.Model) -> RigidBodyArrays | None:
         return None      # the rotation formula needs a unit axis (pinocchio makes one)
     placements = [model.jointPlacements[i] for i in range(1, bodies + 1)]
     inertias = [model.inertias[i] for i in range(1, bodies + 1)]
+    mass = np.array([b.mass for b in inertias], dtype=np.float64)
+    com = np.array([b.lever for b in inertias], dtype=np.float64).reshape(bodies, 3)
+    rotational = np.array([b.inertia for b in inertias], dtype=np.float64).reshape(bodies, 3, 3)
     arrays = RigidBodyArrays(
         parent=np.array([parents[i] - 1 for i in range(1, bodies + 1)], dtype=np.int64),
         velocity_index=np.array([joints[i].idx_v for i in range(1, bodies + 1)],
@@ -164,13 +174,10 @@ def _pack(model: pin.Model) -> RigidBodyArrays | None:
                                     dtype=np.float64).reshape(bodies, 3, 3),
         placement_translation=np.array([p.translation for p in placements],
                                        dtype=np.float64).reshape(bodies, 3),
-        spatial_inertia=_spatial_inertia(np.array([b.mass for b in inertias], dtype=np.float64),
-                                         np.array([b.lever for b in inertias],
-                                                  dtype=np.float64).reshape(bodies, 3),
-                                         np.array([b.inertia for b in inertias],
-                                                  dtype=np.float64).reshape(bodies, 3, 3)),
+        spatial_inertia=_spatial_inertia(mass, com, rotational),
         armature=np.array(model.armature, dtype=np.float64),
-        gravity=np.concatenate([model.gravity.linear, model.gravity.angular]).astype(np.float64))
+        gravity=np.concatenate([model.gravity.linear, model.gravity.angular]).astype(np.float64),
+        mass=mass, com=com, rotational_inertia=rotational)
     for array in arrays.as_tuple():
         array.setflags(write=False)
     return arrays
@@ -269,7 +276,7 @@ def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controll
 def _joint_poses(body, q, rot, trans):
     """rot (B, 3, 3), trans (B, 3) m: each body's joint frame in its parent's frame at q
     (pinocchio's liMi = jointPlacement * joint motion(q))."""
-    parent, index, kind, axis, place_rot, place_trans, _, _, _ = body
+    parent, index, kind, axis, place_rot, place_trans = body[:6]
     for i in range(parent.size):
         x = q[index[i]]
         ux, uy, uz = axis[i, 0], axis[i, 1], axis[i, 2]
@@ -442,7 +449,7 @@ def _rnea_into(body, q, qd, qdd, rot, trans, vel, acc, force, scratch, tau):
     v_i = X_i v_parent + S_i qd_i, a_i = X_i a_parent + S_i qdd_i + v_i x S_i qd_i
     (a_base = -gravity), f_i = I_i a_i + v_i x* I_i v_i; tau_i = S_i^T f_i + armature_i qdd_i,
     f_parent += X_i^* f_i. rot, trans, vel, acc, force, scratch: scratch of `_rnea_scratch`."""
-    parent, index, kind, axis, _, _, inertia, armature, gravity = body
+    parent, index, kind, axis, _, _, inertia, armature, gravity = body[:9]
     _joint_poses(body, q, rot, trans)
     base = scratch[0]
     h = scratch[1]
@@ -476,75 +483,151 @@ def _rnea_scratch(bodies):
 
 
 @njit(cache=True)
-def _aba_into(body, q, qd, tau, rot, trans, vel, bias, art_inertia, art_force, u_vec, d_inv,
-              u_gen, acc, six, qdd):
-    """qdd (dof,) = ABA(q, qd, tau) (Featherstone table 7.1, pinocchio's local form).
+def _aba_into(body, q, qd, tau, rot, trans, pose_rot, pose_trans, motion, vel, bias,
+              art_inertia, art_force, u_vec, d_inv, u_gen, acc, qdd):
+    """qdd (dof,) = ABA(q, qd, tau) (Featherstone table 7.1), in world axes as pinocchio's aba:
+    every spatial quantity is expressed at the world origin, so a body's articulated inertia
+    and force join its parent's by plain addition (no 6 x 6 change of frame per body, about
+    0.7x the time of the same algorithm in joint frames).
 
-    Outward: v_i, bias acceleration c_i = v_i x S_i qd_i, I^A_i = I_i, p^A_i = v_i x* I_i v_i.
-    Inward: U_i = I^A_i S_i, D_i = S_i^T U_i + armature_i, u_i = tau_i - S_i^T p^A_i;
-    I^a = I^A_i - U_i U_i^T / D_i and p^a = p^A_i + I^a c_i + U_i u_i / D_i go to the parent
-    (X^T I^a X, X^* p^a). Outward: a_i = X_i a_parent + c_i (a_base = -gravity),
-    qdd_i = (u_i - U_i^T a_i) / D_i, a_i += S_i qdd_i. The rest: scratch of `_aba_scratch`.
+    Outward: each joint's pose (R_i, p_i) in the world and its motion subspace there
+    S_i = (p_i x w_i, w_i), w_i = R_i axis (revolute; (R_i axis, 0) prismatic); v_i =
+    v_parent + S_i qd_i, bias acceleration c_i = v_parent x S_i qd_i (the derivative of
+    S_i qd_i with qdd_i = 0); I^A_i = I_i (from mass, world centre of mass c and R_i I_c
+    R_i^T), p^A_i = v_i x* I_i v_i. Inward: U_i = I^A_i S_i, D_i = S_i^T U_i + armature_i,
+    u_i = tau_i - S_i^T p^A_i; the parent gains I^A_i - U_i U_i^T / D_i (the upper
+    triangle computed, mirrored) and p^A_i + I^a_i c_i + U_i u_i / D_i. Outward: a_i =
+    a_parent + c_i (a_base = -gravity), qdd_i = (u_i - U_i^T a_i) / D_i, a_i += S_i qdd_i.
+    The rest: scratch of `_aba_scratch`.
     """
-    parent, index, kind, axis, _, _, inertia, armature, gravity = body
+    parent, index, kind, axis = body[0], body[1], body[2], body[3]
+    armature, gravity, mass, com, rotational = body[7], body[8], body[9], body[10], body[11]
     bodies = parent.size
     _joint_poses(body, q, rot, trans)
     for i in range(bodies):
         j, up = index[i], parent[i]
         if up < 0:
-            vel[i, :] = 0.0
+            for r in range(3):
+                pose_trans[i, r] = trans[i, r]
+                for c in range(3):
+                    pose_rot[i, r, c] = rot[i, r, c]
         else:
-            _motion_to_child(rot[i], trans[i], vel[up], vel[i])
-        _add_joint_motion(kind[i], axis[i], qd[j], vel[i])
-        bias[i, :] = 0.0
-        _add_velocity_product(kind[i], axis[i], qd[j], vel[i], bias[i])
-        for r in range(6):
-            for c in range(6):
-                art_inertia[i, r, c] = inertia[i, r, c]
-        _multiply(inertia[i], vel[i], six)
-        art_force[i, :] = 0.0
-        _add_force_product(vel[i], six, art_force[i])
+            for r in range(3):
+                pose_trans[i, r] = (pose_trans[up, r] + pose_rot[up, r, 0] * trans[i, 0] + pose_rot[up, r, 1] * trans[i, 1]
+                          + pose_rot[up, r, 2] * trans[i, 2])
+                for c in range(3):
+                    pose_rot[i, r, c] = (pose_rot[up, r, 0] * rot[i, 0, c] + pose_rot[up, r, 1] * rot[i, 1, c]
+                                 + pose_rot[up, r, 2] * rot[i, 2, c])
+        ux, uy, uz = axis[i, 0], axis[i, 1], axis[i, 2]
+        wx = pose_rot[i, 0, 0] * ux + pose_rot[i, 0, 1] * uy + pose_rot[i, 0, 2] * uz
+        wy = pose_rot[i, 1, 0] * ux + pose_rot[i, 1, 1] * uy + pose_rot[i, 1, 2] * uz
+        wz = pose_rot[i, 2, 0] * ux + pose_rot[i, 2, 1] * uy + pose_rot[i, 2, 2] * uz
+        if kind[i] == PRISMATIC:
+            motion[i, 0], motion[i, 1], motion[i, 2], motion[i, 3], motion[i, 4], motion[i, 5] = wx, wy, wz, 0.0, 0.0, 0.0
+        else:
+            motion[i, 0] = pose_trans[i, 1] * wz - pose_trans[i, 2] * wy
+            motion[i, 1] = pose_trans[i, 2] * wx - pose_trans[i, 0] * wz
+            motion[i, 2] = pose_trans[i, 0] * wy - pose_trans[i, 1] * wx
+            motion[i, 3], motion[i, 4], motion[i, 5] = wx, wy, wz
+        rate = qd[j]
+        m0, m1, m2 = motion[i, 0] * rate, motion[i, 1] * rate, motion[i, 2] * rate
+        m3, m4, m5 = motion[i, 3] * rate, motion[i, 4] * rate, motion[i, 5] * rate
+        if up < 0:
+            v0 = v1 = v2 = v3 = v4 = v5 = 0.0
+        else:
+            v0, v1, v2 = vel[up, 0], vel[up, 1], vel[up, 2]
+            v3, v4, v5 = vel[up, 3], vel[up, 4], vel[up, 5]
+        # c_i = v_parent x (S_i qd_i), the motion cross product (w x m + v x m_w, w x m_w)
+        bias[i, 0] = v4 * m2 - v5 * m1 + v1 * m5 - v2 * m4
+        bias[i, 1] = v5 * m0 - v3 * m2 + v2 * m3 - v0 * m5
+        bias[i, 2] = v3 * m1 - v4 * m0 + v0 * m4 - v1 * m3
+        bias[i, 3] = v4 * m5 - v5 * m4
+        bias[i, 4] = v5 * m3 - v3 * m5
+        bias[i, 5] = v3 * m4 - v4 * m3
+        v0, v1, v2, v3, v4, v5 = v0 + m0, v1 + m1, v2 + m2, v3 + m3, v4 + m4, v5 + m5
+        vel[i, 0], vel[i, 1], vel[i, 2] = v0, v1, v2
+        vel[i, 3], vel[i, 4], vel[i, 5] = v3, v4, v5
+        # the body's inertia in world axes at the origin: [[m 1, -m [c]x],
+        # [m [c]x, R I_c R^T + m (|c|^2 1 - c c^T)]], c its centre of mass in the world
+        m = mass[i]
+        cx = pose_trans[i, 0] + pose_rot[i, 0, 0] * com[i, 0] + pose_rot[i, 0, 1] * com[i, 1] + pose_rot[i, 0, 2] * com[i, 2]
+        cy = pose_trans[i, 1] + pose_rot[i, 1, 0] * com[i, 0] + pose_rot[i, 1, 1] * com[i, 1] + pose_rot[i, 1, 2] * com[i, 2]
+        cz = pose_trans[i, 2] + pose_rot[i, 2, 0] * com[i, 0] + pose_rot[i, 2, 1] * com[i, 1] + pose_rot[i, 2, 2] * com[i, 2]
+        turned = _turned(pose_rot[i], rotational[i], 0, 0)
+        mcx, mcy, mcz = m * cx, m * cy, m * cz
+        art_inertia[i, 0, 0], art_inertia[i, 0, 1], art_inertia[i, 0, 2], art_inertia[i, 0, 3], art_inertia[i, 0, 4], art_inertia[i, 0, 5] = m, 0.0, 0.0, 0.0, mcz, -mcy
+        art_inertia[i, 1, 0], art_inertia[i, 1, 1], art_inertia[i, 1, 2], art_inertia[i, 1, 3], art_inertia[i, 1, 4], art_inertia[i, 1, 5] = 0.0, m, 0.0, -mcz, 0.0, mcx
+        art_inertia[i, 2, 0], art_inertia[i, 2, 1], art_inertia[i, 2, 2], art_inertia[i, 2, 3], art_inertia[i, 2, 4], art_inertia[i, 2, 5] = 0.0, 0.0, m, mcy, -mcx, 0.0
+        art_inertia[i, 3, 0], art_inertia[i, 3, 1], art_inertia[i, 3, 2] = 0.0, -mcz, mcy
+        art_inertia[i, 4, 0], art_inertia[i, 4, 1], art_inertia[i, 4, 2] = mcz, 0.0, -mcx
+        art_inertia[i, 5, 0], art_inertia[i, 5, 1], art_inertia[i, 5, 2] = -mcy, mcx, 0.0
+        centre = (cx, cy, cz)
+        spread = m * (cx * cx + cy * cy + cz * cz)
+        for r in range(3):
+            for c in range(3):
+                art_inertia[i, 3 + r, 3 + c] = turned[r][c] - m * centre[r] * centre[c]
+            art_inertia[i, 3 + r, 3 + r] += spread
+        # momentum I_i v_i = (m (v - c x w), R I_c R^T w + c x (its linear part))
+        l0 = m * (v0 - (cy * v5 - cz * v4))
+        l1 = m * (v1 - (cz * v3 - cx * v5))
+        l2 = m * (v2 - (cx * v4 - cy * v3))
+        n0 = turned[0][0] * v3 + turned[0][1] * v4 + turned[0][2] * v5 + cy * l2 - cz * l1
+        n1 = turned[1][0] * v3 + turned[1][1] * v4 + turned[1][2] * v5 + cz * l0 - cx * l2
+        n2 = turned[2][0] * v3 + turned[2][1] * v4 + turned[2][2] * v5 + cx * l1 - cy * l0
+        # p^A_i = v_i x* (I_i v_i) = (w x l, w x n + v x l)
+        art_force[i, 0] = v4 * l2 - v5 * l1
+        art_force[i, 1] = v5 * l0 - v3 * l2
+        art_force[i, 2] = v3 * l1 - v4 * l0
+        art_force[i, 3] = v4 * n2 - v5 * n1 + v1 * l2 - v2 * l1
+        art_force[i, 4] = v5 * n0 - v3 * n2 + v2 * l0 - v0 * l2
+        art_force[i, 5] = v3 * n1 - v4 * n0 + v0 * l1 - v1 * l0
     for i in range(bodies - 1, -1, -1):
         j, up = index[i], parent[i]
-        first = 0 if kind[i] == PRISMATIC else 3
-        a = art_inertia[i]
+        d, along = armature[j], 0.0
         for r in range(6):
-            u_vec[i, r] = (a[r, first] * axis[i, 0] + a[r, first + 1] * axis[i, 1]
-                           + a[r, first + 2] * axis[i, 2])
-        d_inv[i] = 1.0 / (_project(kind[i], axis[i], u_vec[i]) + armature[j])
-        u_gen[i] = tau[j] - _project(kind[i], axis[i], art_force[i])
+            x = 0.0
+            for c in range(6):
+                x += art_inertia[i, r, c] * motion[i, c]
+            u_vec[i, r] = x
+            d += motion[i, r] * x
+            along += motion[i, r] * art_force[i, r]
+        d_inv[i] = 1.0 / d
+        u_gen[i] = tau[j] - along
         if up >= 0:
+            on_bias = 0.0
             for r in range(6):
+                on_bias += u_vec[i, r] * bias[i, r]
+            gain = (u_gen[i] - on_bias) * d_inv[i]      # I^a c + U u / D = I^A c + U gain
+            for r in range(6):
+                x = art_force[i, r] + u_vec[i, r] * gain
                 for c in range(6):
-                    a[r, c] -= u_vec[i, r] * u_vec[i, c] * d_inv[i]
-            _multiply(a, bias[i], six)
-            for r in range(6):
-                six[r] += art_force[i, r] + u_vec[i, r] * (u_gen[i] * d_inv[i])
-            _add_to_parent_inertia(rot[i], trans[i], a, art_inertia[up])
-            _add_force_to_parent(rot[i], trans[i], six, art_force[up])
-    for r in range(6):
-        six[r] = -gravity[r]
+                    x += art_inertia[i, r, c] * bias[i, c]
+                art_force[up, r] += x
+                scaled = u_vec[i, r] * d_inv[i]
+                for c in range(r, 6):
+                    x = art_inertia[i, r, c] - scaled * u_vec[i, c]
+                    art_inertia[up, r, c] += x
+                    if c != r:
+                        art_inertia[up, c, r] += x
     for i in range(bodies):
         j, up = index[i], parent[i]
-        if up < 0:
-            _motion_to_child(rot[i], trans[i], six, acc[i])
-        else:
-            _motion_to_child(rot[i], trans[i], acc[up], acc[i])
         for r in range(6):
-            acc[i, r] += bias[i, r]
+            acc[i, r] = (-gravity[r] if up < 0 else acc[up, r]) + bias[i, r]
         along = 0.0
         for r in range(6):
             along += u_vec[i, r] * acc[i, r]
-        qdd[j] = (u_gen[i] - along) * d_inv[i]
-        _add_joint_motion(kind[i], axis[i], qdd[j], acc[i])
+        x = (u_gen[i] - along) * d_inv[i]
+        qdd[j] = x
+        for r in range(6):
+            acc[i, r] += motion[i, r] * x
 
 
 @njit(cache=True)
 def _aba_scratch(bodies):
-    return (np.empty((bodies, 3, 3)), np.empty((bodies, 3)), np.empty((bodies, 6)),
+    return (np.empty((bodies, 3, 3)), np.empty((bodies, 3)), np.empty((bodies, 3, 3)),
+            np.empty((bodies, 3)), np.empty((bodies, 6)), np.empty((bodies, 6)),
             np.empty((bodies, 6)), np.empty((bodies, 6, 6)), np.empty((bodies, 6)),
-            np.empty((bodies, 6)), np.empty(bodies), np.empty(bodies), np.empty((bodies, 6)),
-            np.empty(6))
+            np.empty((bodies, 6)), np.empty(bodies), np.empty(bodies), np.empty((bodies, 6)))
 
 
 @njit(cache=True)
@@ -552,7 +635,7 @@ def _crba_into(body, q, rot, trans, composite, column, moved, out):
     """out (dof, dof) = M(q) (Featherstone table 6.2): composite inertias I^c_i = I_i plus
     X^T I^c X of the children; F = I^c_i S_i, M_ii = S_i^T F + armature_i, and
     M_ij = M_ji = S_j^T F carried up to each ancestor j."""
-    parent, index, kind, axis, _, _, inertia, armature, _ = body
+    parent, index, kind, axis, _, _, inertia, armature, _ = body[:9]
     _joint_poses(body, q, rot, trans)
     for i in range(parent.size):
         for r in range(6):
@@ -610,7 +693,7 @@ def _aba_one(body, q, qd, tau):
     s = _aba_scratch(body[0].size)
     qdd = np.empty(q.size)
     _aba_into(body, q, qd, tau, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9],
-              s[10], qdd)
+              s[10], s[11], s[12], qdd)
     return qdd
 
 
@@ -718,7 +801,7 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
                 for j in range(dof):
                     applied[j] = u[j]
             _aba_into(plant, qs, vs, applied, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7],
-                      s[8], s[9], s[10], out)
+                      s[8], s[9], s[10], s[11], s[12], out)
         if stages == 3:
             ninth = h / 9.0
             for j in range(dof):

@@ -233,24 +233,28 @@ def both_paths(function, *args, **kwargs):
     return fast, slow
 
 
-@pytest.mark.parametrize("controller, mass_scale, with_friction, limit_scale, integrator", [
-    ("computed_torque", 1.0, False, 1.0, "rk3"),
-    ("computed_torque", 1.0, False, 1.0, "rk4"),
-    ("computed_torque", 0.8, True, 1.0, "rk3"),
-    ("computed_torque", 1.0, True, 0.15, "rk3"),          # clipped at the effort limits
-    ("pd_plus", 1.0, True, 1.0, "rk4"),
-    ("pd_plus", 1.2, False, 0.3, "rk3"),
-    ("none", 1.0, True, 1.0, "rk3"),
+@pytest.mark.parametrize("controller, mass_scale, friction_kind, limit_scale, integrator", [
+    ("computed_torque", 1.0, None, 1.0, "rk3"),
+    ("computed_torque", 1.0, None, 1.0, "rk4"),
+    ("computed_torque", 0.8, "both", 1.0, "rk3"),
+    ("computed_torque", 1.0, "both", 0.15, "rk3"),          # clipped at the effort limits
+    ("pd_plus", 1.0, "viscous", 1.0, "rk4"),
+    ("pd_plus", 1.2, None, 0.3, "rk3"),
+    ("none", 1.0, "both", 1.0, "rk3"),
 ])
 def test_tracking_kernel_matches_the_pinocchio_loop(demo, controller, mass_scale,
-                                                    with_friction, limit_scale, integrator):
+                                                    friction_kind, limit_scale, integrator):
     """The same trajectories to 1e-9 rad. (The cases are chosen well conditioned: with
     limit_scale 0.15, pd_plus and mass_scale 1.2 the arm7_table loop itself turns a 1e-15 rad
-    change of its start into 1e-5 rad at t = 1 s, either way.)"""
+    change of its start into 1e-5 rad at t = 1 s, either way. And pd_plus gets no Coulomb
+    friction: it starts at rest with gravity compensated exactly, so the first step's
+    speeds are rounding noise of about 1e-17 rad/s whose signs, Fs sgn(qd), decide 1e-5 rad
+    later on; two exact algorithms that round differently part there.)"""
     robot, traj = demo
     dof = robot.model.nv
-    friction = (Friction(viscous=np.linspace(0.2, 1.0, dof), coulomb=np.linspace(0.5, 0.1, dof))
-                if with_friction else None)
+    friction = None if friction_kind is None else Friction(
+        viscous=np.linspace(0.2, 1.0, dof),
+        coulomb=np.linspace(0.5, 0.1, dof) if friction_kind == "both" else np.zeros(dof))
     options = TrackingOptions(controller=controller, mass_scale=mass_scale, settle_time=0.2,
                               integrator=integrator)
     fast, slow = both_paths(simulate_tracking, robot.model, robot.effort_limit * limit_scale,
