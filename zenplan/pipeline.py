@@ -41,6 +41,7 @@ from zenplan.errors import (
     ZenplanError,
     error_code,
 )
+from zenplan.gil import quick_handoff
 from zenplan.planner import PoseGoal, RoadmapCache, plan, solve_pose
 from zenplan.planner.options import MAX_TIME_LIMIT
 from zenplan.planner.registry import planner_for_id
@@ -286,8 +287,10 @@ class _TrackingRun:
     def _simulate(self, traj, stop) -> None:
         t0 = time.perf_counter()
         try:
-            self._report = simulate_tracking(self._robot.model, self._robot.effort_limit, traj,
-                                             self._options, friction=self._friction, stop=stop)
+            with quick_handoff():     # the GIL back soon after each kernel call (zenplan.gil)
+                self._report = simulate_tracking(self._robot.model, self._robot.effort_limit,
+                                                 traj, self._options, friction=self._friction,
+                                                 stop=stop)
         except BaseException as e:        # re-raised by result(), in the request's thread
             self._error = e
         finally:
