@@ -37,6 +37,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 import pinocchio as pin
 from numba import njit
+from numba.extending import register_jitable
 
 from zenplan import compiling
 from zenplan.dynamics.options import CONTROLLERS
@@ -62,6 +63,11 @@ RK_STAGES = {"rk3": 3, "rk4": 4}
 PD_PLUS = CONTROLLER_CODE["pd_plus"]
 NO_CONTROL = CONTROLLER_CODE["none"]
 compiling.listen()
+
+# helpers of the kernels' hot paths: compiled once per argument types and inlined by LLVM
+# where they are called (numba's own inline="always" typed them again at every call site,
+# seconds of a first use's compilation; as collision/fast.py does)
+_inlined = register_jitable(forceinline=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -303,7 +309,7 @@ def _joint_poses(body, q, rot, trans):
                 trans[i, r] = place_trans[i, r]
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _add_force_to_parent(rot, trans, f, out):
     """out += liMi f: the force f (6,) of the child's frame expressed in the parent's
     (force R f, moment R n + p x R f)."""
@@ -320,14 +326,14 @@ def _add_force_to_parent(rot, trans, f, out):
     out[5] += trans[0] * fy - trans[1] * fx
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _project(kind, axis, f):
     """S^T f (a force f (6,) on the joint's motion subspace)."""
     first = 0 if kind == PRISMATIC else 3
     return axis[0] * f[first] + axis[1] * f[first + 1] + axis[2] * f[first + 2]
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _turned_row(rot, i, m, row, col):
     """Row i of R M R^T, M the 3 x 3 block of m at (row, col), as a 3-tuple."""
     y0 = rot[i, 0] * m[row, col] + rot[i, 1] * m[row + 1, col] + rot[i, 2] * m[row + 2, col]
@@ -340,20 +346,20 @@ def _turned_row(rot, i, m, row, col):
             y0 * rot[2, 0] + y1 * rot[2, 1] + y2 * rot[2, 2])
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _turned(rot, m, row, col):
     """R M R^T of the 3 x 3 block of m at (row, col), as a tuple of its rows."""
     return (_turned_row(rot, 0, m, row, col), _turned_row(rot, 1, m, row, col),
             _turned_row(rot, 2, m, row, col))
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _times_skew(x, px, py, pz):
     """The row vector x times [p]x (rows (0, -pz, py), (pz, 0, -px), (-py, px, 0))."""
     return (x[1] * pz - x[2] * py, x[2] * px - x[0] * pz, x[0] * py - x[1] * px)
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _add_to_parent_inertia(rot, trans, inertia, out):
     """out += X^T inertia X, X = liMi^-1 = [[R^T, -R^T P], [0, R^T]] the motion transform
     from the parent's frame to the child's (P = [p]x): a symmetric (6, 6) inertia of the
@@ -383,7 +389,7 @@ def _add_to_parent_inertia(rot, trans, inertia, out):
             out[3 + r, 3 + k] += c[r][k] + e[k][r] + e[r][k]
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _world_pose(i, up, rot, trans, pose_rot, pose_trans):
     """Body i's joint frame in the world: (pose_rot[i], pose_trans[i]) = parent's * liMi."""
     if up < 0:
@@ -402,7 +408,7 @@ def _world_pose(i, up, rot, trans, pose_rot, pose_trans):
                                      + pose_rot[up, r, 2] * rot[i, 2, c])
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _world_motion(i, kind, axis, pose_rot, pose_trans, motion):
     """motion[i] = S_i in world axes at the origin, (p x w, w) with w = R axis for a
     revolute joint, (R axis, 0) for a prismatic one; returned as a 6-tuple too."""
@@ -420,7 +426,7 @@ def _world_motion(i, kind, axis, pose_rot, pose_trans, motion):
     return s
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _world_com(i, com, pose_rot, pose_trans):
     """Body i's centre of mass in the world (3-tuple, m)."""
     return (pose_trans[i, 0] + pose_rot[i, 0, 0] * com[i, 0] + pose_rot[i, 0, 1] * com[i, 1]
@@ -431,7 +437,7 @@ def _world_com(i, com, pose_rot, pose_trans):
             + pose_rot[i, 2, 2] * com[i, 2])
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _inertia_times(m, cx, cy, cz, turned, x0, x1, x2, x3, x4, x5):
     """I x for a body's spatial inertia in world axes at the origin (mass m, centre of mass
     c, rotational inertia `turned` about c, as a tuple of rows) and a motion x:
@@ -445,7 +451,7 @@ def _inertia_times(m, cx, cy, cz, turned, x0, x1, x2, x3, x4, x5):
             turned[2][0] * x3 + turned[2][1] * x4 + turned[2][2] * x5 + cx * l1 - cy * l0)
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _world_inertia(i, m, cx, cy, cz, turned, out):
     """out[i] = the body's 6 x 6 spatial inertia in world axes at the origin:
     [[m 1, -m [c]x], [m [c]x, turned + m (|c|^2 1 - c c^T)]] (mass m, world centre of mass c,
@@ -464,7 +470,7 @@ def _world_inertia(i, m, cx, cy, cz, turned, out):
         out[i, 3 + r, 3 + r] += spread
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _cross_motion(v0, v1, v2, v3, v4, v5, m0, m1, m2, m3, m4, m5):
     """The motion cross product v x m of v = (linear, angular) and m, a 6-tuple:
     (w x m_lin + v_lin x m_ang, w x m_ang)."""
@@ -476,7 +482,7 @@ def _cross_motion(v0, v1, v2, v3, v4, v5, m0, m1, m2, m3, m4, m5):
             v3 * m4 - v4 * m3)
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _cross_force(v0, v1, v2, v3, v4, v5, l0, l1, l2, n0, n1, n2):
     """The force cross product v x* f of a motion v and a force f = (l, n), a 6-tuple:
     (w x l, w x n + v_lin x l)."""
@@ -727,7 +733,7 @@ def _crba_one(body, q):
     return out
 
 
-@njit(cache=True, inline="always")
+@_inlined
 def _sign(x):
     """np.sign of a float: 1, -1, or 0 at 0."""
     if x > 0.0:
