@@ -501,7 +501,7 @@ def _rnea_into(body, q, qd, qdd, rot, trans, pose_rot, pose_trans, motion, vel, 
     S_i qd_i (a_base = -gravity), f_i = I_i a_i + v_i x* I_i v_i with I_i from the body's
     mass, world centre of mass c and R_i I_c R_i^T (products (m (x - c x w), R I_c R^T w +
     c x (their linear part)), no 6 x 6 matrix); tau_i = S_i^T f_i + armature_i qdd_i,
-    f_parent += f_i (no change of frame: 0.60-0.68x the time of the joint-frame form on the
+    f_parent += f_i (no change of frame: 0.65-0.67x the time of the joint-frame form on the
     Panda, UR5 and Kinova arms). The rest: scratch of `_rnea_scratch`."""
     parent, index, kind, axis = body[0], body[1], body[2], body[3]
     armature, gravity, mass, com, rotational = body[7], body[8], body[9], body[10], body[11]
@@ -563,7 +563,7 @@ def _aba_into(body, q, qd, tau, rot, trans, pose_rot, pose_trans, motion, vel, b
     """qdd (dof,) = ABA(q, qd, tau) (Featherstone table 7.1), in world axes as pinocchio's aba:
     every spatial quantity is expressed at the world origin, so a body's articulated inertia
     and force join its parent's by plain addition (no 6 x 6 change of frame per body,
-    0.75-0.81x the time of the same algorithm in joint frames on the Panda, UR5 and Kinova).
+    0.67-0.72x the time of the same algorithm in joint frames on the Panda, UR5 and Kinova).
 
     Outward: each joint's pose (R_i, p_i) in the world and its motion subspace there
     S_i = (p_i x w_i, w_i), w_i = R_i axis (revolute; (R_i axis, 0) prismatic); v_i =
