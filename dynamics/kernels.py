@@ -90,7 +90,7 @@ class RigidBodyArrays:
     gravity: (6,) float64, model.gravity as a motion (linear m/s^2, angular rad/s^2).
     mass: (B,) float64 kg, com: (B, 3) float64 m (in the joint frame), rotational_inertia:
       (B, 3, 3) float64 kg m^2 about the centre of mass: the same inertias in parts, which
-      ABA turns into world axes.
+      RNEA and ABA turn into world axes (spatial_inertia serves CRBA).
     Every array is read-only.
     """
 
