@@ -148,12 +148,14 @@ def test_on_one_edge_in_chunks_answers_as_against_every_edge():
     """on_one_edge takes samples a chunk at a time against the edges whose boxes meet the
     chunk's: on random paths (revisited waypoints, samples along them in order, some off by
     1 mm, some exactly at vertices, more samples than a chunk) it answers exactly as the
-    test of every sample against every edge."""
-    from zenplan.verify.check import ON_EDGE_CHUNK, _on_one_of, on_one_edge
+    test of every sample against every edge; half the paths have at most FEW_EDGES edges,
+    which on_one_edge takes edge by edge."""
+    from zenplan.verify.check import FEW_EDGES, ON_EDGE_CHUNK, _on_one_of, on_one_edge
 
     rng = np.random.default_rng(0)
-    for trial in range(60):
-        dof, k = int(rng.integers(1, 8)), int(rng.integers(2, 60))
+    for trial in range(80):
+        dof = int(rng.integers(1, 8))
+        k = int(rng.integers(2, FEW_EDGES + 2) if trial % 4 < 2 else rng.integers(2, 60))
         path = np.cumsum(rng.normal(size=(k, dof)), axis=0)
         if trial % 3 == 0:
             path[rng.integers(0, k)] = path[0]

@@ -61,6 +61,9 @@ class VerificationReport:
 ON_EDGE = 1e-12
 # samples on_one_edge takes at a time
 ON_EDGE_CHUNK = 256
+# a path of at most this many edges (a simplified one) is taken edge by edge, every sample
+# at once (`_on_edges`)
+FEW_EDGES = 4
 
 
 def verify_trajectory(traj: Trajectory, checker: CollisionChecker, limits: dict,
@@ -138,8 +141,13 @@ def on_one_edge(q: np.ndarray, path: np.ndarray) -> np.ndarray:
     ON_EDGE) meets the chunk's: a sample on an edge lies in its box, so the answer is the
     same as against every edge, in time and memory that do not grow with samples x edges
     (an optimizing planner's unsimplified path of 888 waypoints under a 20 s trajectory
-    took 12 s and gigabytes)."""
+    took 12 s and gigabytes). A path of at most FEW_EDGES edges is taken edge by edge over
+    every sample at once (`_on_edges`): (samples, dof) arrays and a few numpy calls an edge,
+    0.5-0.7x the time on 3-4 edges (a 9-17 s Kinova trajectory at 1 kHz: 3.0-6.1 -> 1.4-3.0
+    ms), while on 6 edges it took 1.36x."""
     a, d = path[:-1], np.diff(path, axis=0)                        # (E, dof)
+    if len(a) <= FEW_EDGES:
+        return _on_edges(q, a, d)
     low, high = np.minimum(path[:-1], path[1:]) - ON_EDGE, np.maximum(path[:-1], path[1:]) + ON_EDGE
     out = np.zeros(max(len(q) - 1, 0), dtype=bool)
     for first in range(0, len(q) - 1, ON_EDGE_CHUNK):
@@ -158,3 +166,16 @@ def _on_one_of(q: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
     nearest = a[None] + np.clip(s, 0.0, 1.0)[:, :, None] * d[None]  # (n, E, dof)
     on = np.abs(q[:, None, :] - nearest).max(axis=2) <= ON_EDGE     # (n, E)
     return (on[:-1] & on[1:]).any(axis=1)
+
+
+def _on_edges(q: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """_on_one_of edge by edge: the same answer without (samples, edges, dof) arrays."""
+    out = np.zeros(max(len(q) - 1, 0), dtype=bool)
+    for start, step in zip(a, d):
+        length2 = float(step @ step)
+        rel = q - start
+        s = np.clip(rel @ step / (length2 if length2 > 0 else 1.0), 0.0, 1.0)
+        rel -= s[:, None] * step
+        on = np.abs(rel).max(axis=1) <= ON_EDGE
+        out |= on[:-1] & on[1:]
+    return out
