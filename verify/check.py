@@ -169,7 +169,9 @@ def _on_one_of(q: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
 
 
 def _on_edges(q: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """_on_one_of edge by edge: the same answer without (samples, edges, dof) arrays."""
+    """_on_one_of edge by edge, without (samples, edges, dof) arrays: the same answer (its
+    sums in another order can differ by rounding only for a sample within about 1e-16 rad of
+    the ON_EDGE tolerance)."""
     out = np.zeros(max(len(q) - 1, 0), dtype=bool)
     for start, step in zip(a, d):
         length2 = float(step @ step)
