@@ -1164,29 +1164,34 @@ def _rigid_pairs(world: World, bodies: list[_Body], candidates: list[tuple[int, 
         return RigidPairs(frozenset(), (), world_free, best)
     data = model.createData()
     pin.framesForwardKinematics(model, data, (world.robot.lower + world.robot.upper) / 2)
-    objects = {}
+    poses, objects = {}, {}
+
+    def posed(b: int) -> list[np.ndarray]:
+        """World poses (4 x 4) of body b's geometries at the middle of the ranges, once."""
+        if b not in poses:
+            frame = data.oMf[bodies[b].frame].homogeneous
+            poses[b] = [frame @ g.pose for g in bodies[b].geometries]
+        return poses[b]
 
     def placed(b: int) -> list:
-        """FCL objects of body b's geometries at the middle of the ranges, made once."""
+        """FCL objects of body b's geometries at those poses, made once."""
         if b not in objects:
-            objects[b] = []
-            for g in bodies[b].geometries:
-                pose = data.oMf[bodies[b].frame].homogeneous @ g.pose
-                objects[b].append(fcl.CollisionObject(fcl_geometry(g.shape),
-                                                      fcl.Transform(pose[:3, :3], pose[:3, 3])))
+            objects[b] = [fcl.CollisionObject(fcl_geometry(g.shape),
+                                              fcl.Transform(pose[:3, :3], pose[:3, 3]))
+                          for g, pose in zip(bodies[b].geometries, posed(b))]
         return objects[b]
 
     touching = []
     for i, j in pairs:
-        d = _rigid_distance(bodies, i, j, data, placed)
+        d = _rigid_distance(bodies, i, j, posed, placed)
         if d <= 0:
             touching.append((bodies[i].name, bodies[j].name))
         elif d < best.distance:
             best = Clearance(float(d), bodies[i].name, bodies[j].name)
     deferred = []
     for b in fixed:
-        spheres = [bounding_sphere(g.shape, data.oMf[bodies[b].frame].homogeneous @ g.pose)
-                   for g in bodies[b].geometries]
+        spheres = [bounding_sphere(g.shape, pose)
+                   for g, pose in zip(bodies[b].geometries, posed(b))]
         for o, obstacle in enumerate(world.obstacles):
             if ignored[b, o] or obstacle.shape.kind in ("halfspace", "plane"):
                 continue
@@ -1225,18 +1230,16 @@ _RIGID_DISTANCES: dict[tuple, tuple[float, tuple]] = {}
 RIGID_CACHE_SIZE = 4096
 
 
-def _rigid_distance(bodies: list[_Body], i: int, j: int, data: pin.Data, placed) -> float:
-    """The signed distance of bodies i and j, which keep their relative pose, as placed by data:
-    min over their geometries' pairs of `_signed_distance`, each pair computed once per
-    process for its two shapes at their two world poses (every world of one robot has the
-    same robot pairs; the fine meshes of a tool make each distance a millisecond).
-    placed(b): the FCL objects of the checker's body b, made when a pair is not known."""
-    body_a, body_b = bodies[i], bodies[j]
+def _rigid_distance(bodies: list[_Body], i: int, j: int, posed, placed) -> float:
+    """The signed distance of bodies i and j, which keep their relative pose: min over their
+    geometries' pairs of `_signed_distance`, each pair computed once per process for its two
+    shapes at their two world poses (every world of one robot has the same robot pairs; the
+    fine meshes of a tool make each distance a millisecond). posed(b), placed(b): the world
+    poses and the FCL objects of the checker's body b's geometries (the objects made only
+    when a pair is not known)."""
     d = np.inf
-    for m, ga in enumerate(body_a.geometries):
-        pose_a = data.oMf[body_a.frame].homogeneous @ ga.pose
-        for n, gb in enumerate(body_b.geometries):
-            pose_b = data.oMf[body_b.frame].homogeneous @ gb.pose
+    for m, (ga, pose_a) in enumerate(zip(bodies[i].geometries, posed(i))):
+        for n, (gb, pose_b) in enumerate(zip(bodies[j].geometries, posed(j))):
             key = (id(ga.shape), pose_a.tobytes(), id(gb.shape), pose_b.tobytes())
             if key not in _RIGID_DISTANCES:
                 if len(_RIGID_DISTANCES) >= RIGID_CACHE_SIZE:
