@@ -87,6 +87,9 @@ _STATES, _PIECES = np.int64(0), np.int64(1)
 PROBE_PIECES = 8
 # edge_check's answer when probes leave states uncertain: this minus their number
 UNCERTAIN_PROBES = -10
+# m: `_witness` passes an obstacle whose bounding sphere is farther than this beyond a
+# link's bounding sphere (which holds the link's points; the margin only guards rounding)
+WITNESS_MARGIN = 1e-3
 
 
 def pack(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -261,30 +264,66 @@ def _in_frame(P, p):
 
 
 @_inlined
-def _witness(T, row, l_joint, v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip):
+def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first, v_last,
+             w_kind, w_skip):
     """True if, at the state of joint transforms T, a surface point of a link flagged in
     row lies strictly inside an obstacle: a certain collision (the link's surface crosses
     the obstacle's), found without the exact layer. Witness points (v_local, in the joint
     frames, link l's rows v_first[l]:v_last[l]) and obstacles (FCL's padded shapes exactly,
     w_pose (O, 3, 4) world poses): w_kind 0 box (w_size half extents), 1 sphere (radius),
     2 cylinder (radius, half length), 3 capsule (radius, half length), 4 halfspace
-    (normal w_pose[:, 2], inside where n.p < w_size[0]); w_skip (L, O) pairs never checked."""
-    p = np.empty(3)
+    (normal w_pose[:, 2], inside where n.p < w_size[0]); w_skip (L, O) pairs never checked.
+
+    Obstacle by obstacle: one whose bounding sphere the link's (l_local, l_radius; its
+    points lie within) stays apart from (by WITNESS_MARGIN) holds none of its points and is
+    passed; another is brought into the link's joint frame once, so that a point costs one
+    affine map (the points are not placed in the world)."""
     inside = 1e-9
+    center, A = np.empty(3), np.empty((3, 4))
     for l in range(v_first.shape[0]):
         if not row[l]:
             continue
-        for v in range(v_first[l], v_last[l]):
-            _place(T, l_joint[l], v_local[v], p)
-            for o in range(w_kind.shape[0]):
-                if w_skip[l, o]:
+        j = l_joint[l]
+        _place(T, j, l_local[l], center)
+        reach = l_radius[l] + WITNESS_MARGIN
+        for o in range(w_kind.shape[0]):
+            if w_skip[l, o]:
+                continue
+            P, s, kind = w_pose[o], w_size[o], w_kind[o]
+            if kind == 4:
+                # n in the joint frame: n.p = m.v + n.t
+                n0, n1, n2 = P[0, 2], P[1, 2], P[2, 2]
+                if center[0] * n0 + center[1] * n1 + center[2] * n2 - s[0] > reach:
                     continue
-                P, s, kind = w_pose[o], w_size[o], w_kind[o]
-                if kind == 4:
-                    if p[0] * P[0, 2] + p[1] * P[1, 2] + p[2] * P[2, 2] < s[0] - inside:
+                m0 = T[j, 0, 0] * n0 + T[j, 1, 0] * n1 + T[j, 2, 0] * n2
+                m1 = T[j, 0, 1] * n0 + T[j, 1, 1] * n1 + T[j, 2, 1] * n2
+                m2 = T[j, 0, 2] * n0 + T[j, 1, 2] * n1 + T[j, 2, 2] * n2
+                level = s[0] - inside - (T[j, 0, 3] * n0 + T[j, 1, 3] * n1 + T[j, 2, 3] * n2)
+                for v in range(v_first[l], v_last[l]):
+                    if m0 * v_local[v, 0] + m1 * v_local[v, 1] + m2 * v_local[v, 2] < level:
                         return True
-                    continue
-                a, b, c = _in_frame(P, p)
+                continue
+            if kind == 0:
+                bound = np.sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
+            elif kind == 1:
+                bound = s[0]
+            elif kind == 2:
+                bound = np.sqrt(s[0] * s[0] + s[1] * s[1])
+            else:
+                bound = s[0] + s[1]
+            if _apart(center, P[:, 3], reach + bound):
+                continue
+            # the joint frame in the obstacle's: a = A v + b, A = R_o^T R_j, b = R_o^T (t_j - t_o)
+            for r in range(3):
+                for k in range(3):
+                    A[r, k] = P[0, r] * T[j, 0, k] + P[1, r] * T[j, 1, k] + P[2, r] * T[j, 2, k]
+                A[r, 3] = (P[0, r] * (T[j, 0, 3] - P[0, 3]) + P[1, r] * (T[j, 1, 3] - P[1, 3])
+                           + P[2, r] * (T[j, 2, 3] - P[2, 3]))
+            for v in range(v_first[l], v_last[l]):
+                x, y, z = v_local[v, 0], v_local[v, 1], v_local[v, 2]
+                a = A[0, 0] * x + A[0, 1] * y + A[0, 2] * z + A[0, 3]
+                b = A[1, 0] * x + A[1, 1] * y + A[1, 2] * z + A[1, 3]
+                c = A[2, 0] * x + A[2, 1] * y + A[2, 2] * z + A[2, 3]
                 if kind == 0:
                     hit = abs(a) < s[0] - inside and abs(b) < s[1] - inside and abs(c) < s[2] - inside
                 elif kind == 1:
@@ -605,6 +644,7 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
         # a piece to be halved needs no flags: a first pass stops at its first failure and
         # a second, marking every failure, runs only when that one cannot be halved away;
         # every other failing state needs its flags, so one pass marks them all
+        witnessed = False
         for attempt in range(0 if split else 1, 2):
             all_failures = attempt == 1
             free = True
@@ -662,6 +702,12 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                     row[l] = 1
                 elif coherent:
                     since[l], reach[l] = s_par, _reach(gap, rate[l])
+            # a piece written out with a link touching the world: a certain collision there
+            # ends the edge before its pairs are tested (the witness reads only link flags)
+            witnessed = witness and not free and not split
+            if witnessed and _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose,
+                                      w_size, v_first, v_last, w_kind, w_skip):
+                return -1, out, flags
             if free or all_failures:
                 for p in range(P):
                     if held[L + p]:
@@ -755,8 +801,9 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
             stack_s[top + 1], stack_w[top + 1] = s_par - w / 2, w / 2
             top += 2
             continue
-        if witness and _witness(T, row, l_joint, v_local, w_pose, w_size, v_first, v_last,
-                                w_kind, w_skip):
+        if witness and not witnessed and _witness(T, row, l_joint, l_local, l_radius, v_local,
+                                                  w_pose, w_size, v_first, v_last, w_kind,
+                                                  w_skip):
             return -1, out, flags
         out[count, 0] = s_par
         out[count, 1] = w
@@ -1052,12 +1099,12 @@ def first_witness(Q, flags, floats, ints):
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
     v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
         floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
-    l_joint, = _fields(floats, ints, "l_joint")
+    l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
     T = np.empty((parent.shape[0], 3, 4))
     for i in range(Q.shape[0]):
         _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
-        if _witness(T, flags[i], l_joint, v_local, w_pose, w_size, v_first, v_last, w_kind,
-                    w_skip):
+        if _witness(T, flags[i], l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first,
+                    v_last, w_kind, w_skip):
             return i
     return -1
 
@@ -1278,8 +1325,9 @@ def state_check(Q, lower, upper, floats, ints, flags):
     _joint_transforms(Q[0], parent, placement, axis, prismatic, T)
     v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
         floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
-    l_joint, = _fields(floats, ints, "l_joint")
-    if _witness(T, row, l_joint, v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip):
+    l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
+    if _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first, v_last,
+                w_kind, w_skip):
         return 1
     if _plane_candidate(row, floats, ints) and _separated_at(T, row, floats, ints):
         return 0

@@ -88,6 +88,19 @@ def test_witnessed_states_collide_by_independent_fcl(panda):
     assert sum(witnessed.values()) >= 0.3 * colliding
 
 
+def test_witness_points_lie_within_their_links_bounding_spheres(panda):
+    """The witness passes an obstacle apart from a link's bounding sphere (fast._witness):
+    sound only because every witness point of the link lies within that sphere."""
+    _, checker = panda
+    floats, ints = checker._args
+    centre, radius, points, first, last = (fast.unpacked(floats, ints, name) for name in
+                                           ("l_local", "l_radius", "v_local", "v_first", "v_last"))
+    assert (last > first).sum() >= 8
+    for link in np.flatnonzero(last > first):
+        reach = np.linalg.norm(points[first[link]:last[link]] - centre[link], axis=1).max()
+        assert reach <= radius[link] + 1e-9, (checker.bodies[link].name, reach, radius[link])
+
+
 def test_separated_states_are_apart_by_independent_fcl(panda):
     """fast.separated: a plane between every obstacle and a link's hull vertices means the
     link touches no (padded) obstacle; it finds such planes for most free states."""
