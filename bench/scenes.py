@@ -27,7 +27,19 @@ Families (all obstacles are MoveIt primitives; m and rad; the robot base at the 
 The start of every problem is the SRDF's `home` state; joints outside the group are locked
 at the other group states' values (e.g. the gripper's `open`). Goals come from tool poses
 sampled in the scene, solved by zenplan's damped least-squares IK
-(zenplan.planner.ik.solve_pose). A problem is kept only when, under zenplan's own collision
+(zenplan.planner.ik.solve_pose). Which solution is the goal (--goals):
+- way_in (the default): a goal reachable the way a gripper goes into a box, a cage or a
+  compartment. Of up to GOAL_SOLUTIONS solutions from the random restarts, in the order
+  found, the goal is the first whose tool can be drawn straight back along its approach
+  until its finger tips are WAY_IN_MARGIN m out of the opening (`way_in`: steps of
+  WAY_IN_STEP m, each an IK run from the step before's, every edge certified free). The
+  first solution is the one `first` takes, so a goal with a way in is the same either
+  way. Table goals need no way in.
+- first: the first solution found from random restarts, no way in asked (the families
+  before 2026-12-24 i). In a box or cage that is often a folded arm (the Panda's elbow at
+  its limit) whose hand no motion gets out of the opening: 4 of the Panda's 20 cage
+  problems went unsolved by zenplan and roboplan alike, one of the UR5's after 120 s.
+A problem is kept only when, under zenplan's own collision
 checker, its start and goal are valid (collision-free, within limits) and the straight
 joint-space line between them is not free (`check_edge` is False); otherwise the scene is
 drawn again. Each problem is drawn from its own generator seeded by (seed, family, number):
@@ -52,7 +64,7 @@ import yaml
 from zenplan.collision import CollisionChecker
 from zenplan.errors import InvalidGoal
 from zenplan.planner.goals import PoseGoal
-from zenplan.planner.ik import solve_pose
+from zenplan.planner.ik import descend, solve_pose
 from zenplan.tools.progress import Progress
 from zenplan.worlds.model import frame_id
 from zenplan.worlds.moveit import moveit_world
@@ -68,6 +80,15 @@ POSES_PER_SCENE = 3
 # restarts, and so the goals, depend on the seed alone
 IK_RESTARTS = 16
 IK_TIME_LIMIT = 120.0
+GOAL_CHOICES = ("way_in", "first")
+# IK solutions (distinct) a way_in goal is chosen from, in the order found
+GOAL_SOLUTIONS = 4
+# m: a way in draws the tool back in steps of WAY_IN_STEP until its finger tips are
+# WAY_IN_MARGIN out of the opening; a step's joints may move by at most WAY_IN_JUMP rad
+# (more: the IK went to another branch, not along the line)
+WAY_IN_STEP = 0.01
+WAY_IN_MARGIN = 0.02
+WAY_IN_JUMP = 0.2
 DECIMALS = 6          # obstacle poses and sizes are written rounded to a micrometre
 
 
@@ -294,7 +315,7 @@ def table_scene(setup: RobotSetup, rng) -> tuple[list[Obstacle], list[tuple]]:
             yaw = rng.uniform(-np.pi, np.pi)
             opening = table[:3, :3] @ [math.cos(yaw), math.sin(yaw), 0.0]
             position = center + up * (height / 2 + standoff)
-            poses.append((position, _tool_frame(-up, opening)))
+            poses.append((position, _tool_frame(-up, opening), 0.0))
         else:                            # from the side, fingers opening horizontally
             outward = center - setup.shoulder
             outward[2] = 0.0
@@ -304,7 +325,7 @@ def table_scene(setup: RobotSetup, rng) -> tuple[list[Obstacle], list[tuple]]:
             lift = max(-low[0], high[0]) + 0.02          # tool's half height above the table
             z = max(center[2] + rng.uniform(-0.2, 0.2) * height, center[2] - height / 2 + lift)
             position = np.array([center[0], center[1], z]) - approach * (radius + standoff)
-            poses.append((position, _tool_frame(approach, np.cross(up, approach))))
+            poses.append((position, _tool_frame(approach, np.cross(up, approach)), 0.0))
     return obstacles, poses
 
 
@@ -350,7 +371,7 @@ def shelf_scene(setup: RobotSetup, rng) -> tuple[list[Obstacle], list[tuple]]:
                           rng.uniform(-width / 2 + half_lateral, width / 2 - half_lateral),
                           z0 + rng.uniform(half_vertical, h - half_vertical)])
         position = shelf[:3, :3] @ local + shelf[:3, 3]
-        poses.append((position, shelf[:3, :3] @ R_local))
+        poses.append((position, shelf[:3, :3] @ R_local, insertion + setup.tip + WAY_IN_MARGIN))
     return obstacles, poses
 
 
@@ -387,7 +408,8 @@ def box_scene(setup: RobotSetup, rng, tilt=(0.0, 0.4), height=(-0.35, 0.0)
         shift = rng.uniform(-1, 1, size=2) * max(slack, 0.0)
         xy = (R_local[:2, :2] @ centre) + shift
         local = np.array([xy[0], xy[1], setup.tip + floor_gap])
-        poses.append((frame[:3, :3] @ local + frame[:3, 3], frame[:3, :3] @ R_local))
+        poses.append((frame[:3, :3] @ local + frame[:3, 3], frame[:3, :3] @ R_local,
+                      insertion + setup.tip + WAY_IN_MARGIN))
     return obstacles, poses
 
 
@@ -482,10 +504,51 @@ class Generated:
     straight: int
 
 
+def way_in(checker: CollisionChecker, setup: RobotSetup, goal: np.ndarray, position: np.ndarray,
+           rotation: np.ndarray, distance: float) -> bool:
+    """True if the tool at the goal (its tcp at position, rotation) can be drawn straight
+    back along its approach (the tcp's z) by `distance` m: every WAY_IN_STEP m an IK solution
+    (from the step before's) within WAY_IN_JUMP rad of it, and every edge between them
+    certified free; that motion backwards is a way into the goal."""
+    steps = math.ceil(distance / WAY_IN_STEP)
+    quat = np.array(_quat_xyzw(rotation))
+    q = goal
+    for k in range(1, steps + 1):
+        back = position - rotation[:, 2] * min(k * WAY_IN_STEP, distance)
+        nxt = descend(checker.robot, PoseGoal(setup.tcp, back, quat), q)
+        if nxt is None or np.abs(nxt - q).max() > WAY_IN_JUMP or not checker.check_edge(q, nxt):
+            return False
+        q = nxt
+    return True
+
+
+def _goal(checker: CollisionChecker, setup: RobotSetup, position: np.ndarray,
+          rotation: np.ndarray, way_in_m: float, ik_seed: int, goals: str) -> np.ndarray | None:
+    """The goal state for the tool pose (tcp at position, rotation) under the --goals choice
+    (see the module's docstring), or None."""
+    first = goals == "first"
+    goal_pose = PoseGoal(setup.tcp, position, np.array(_quat_xyzw(rotation)))
+    try:
+        solutions = solve_pose(checker, goal_pose, seed=ik_seed, restarts=IK_RESTARTS,
+                               max_solutions=1 if first else GOAL_SOLUTIONS,
+                               time_limit=IK_TIME_LIMIT)
+    except InvalidGoal:
+        return None
+    if first or way_in_m <= 0:
+        return solutions[0]
+    for q in solutions:
+        if way_in(checker, setup, q, position, rotation, way_in_m):
+            return q
+    return None
+
+
 def generate_problem(setup: RobotSetup, family: str, number: int, seed: int, folder: Path,
-                     time_limit: float) -> Generated:
+                     time_limit: float, goals: str = "way_in") -> Generated:
     """Draw scenes for problem `number` (from 1) until one has a valid start, a valid IK goal
-    inside and no free straight line between them; write sceneNNNN.yaml and requestNNNN.yaml."""
+    inside (chosen as `goals` says: GOAL_CHOICES) and no free straight line between them;
+    write sceneNNNN.yaml and requestNNNN.yaml."""
+    if goals not in GOAL_CHOICES:
+        raise ValueError(f"goals must be one of {GOAL_CHOICES}, not {goals!r}")
     rng = np.random.default_rng([seed, FAMILIES.index(family), number])
     scene_path, request_path = folder / f"scene{number:04d}.yaml", folder / f"request{number:04d}.yaml"
     straight = 0
@@ -500,15 +563,11 @@ def generate_problem(setup: RobotSetup, family: str, number: int, seed: int, fol
             checker = CollisionChecker(world)
             if not checker.is_valid(setup.start):
                 continue
-            for position, rotation in poses:
+            for position, rotation, way_in_m in poses:
                 ik_seed = int(rng.integers(1, 2**31 - 1))
-                goal_pose = PoseGoal(setup.tcp, position, np.array(_quat_xyzw(rotation)))
-                try:
-                    solutions = solve_pose(checker, goal_pose, seed=ik_seed, restarts=IK_RESTARTS,
-                                           max_solutions=1, time_limit=IK_TIME_LIMIT)
-                except InvalidGoal:
+                goal = _goal(checker, setup, position, rotation, way_in_m, ik_seed, goals)
+                if goal is None:
                     continue
-                goal = solutions[0]
                 if checker.check_edge(setup.start, goal):
                     straight += 1
                     continue
@@ -536,6 +595,10 @@ def main(args=None) -> int:
     parser.add_argument("--seed", type=int, default=1, help="seed (default 1)")
     parser.add_argument("--time-limit", type=float, default=10.0,
                         help="allowed_planning_time written into the requests, s (default 10)")
+    parser.add_argument("--goals", choices=GOAL_CHOICES, default="way_in",
+                        help="way_in (default): goals whose tool can be drawn straight out of "
+                             "the opening; first: the first IK solution from random restarts, "
+                             "no way in asked (the families before 2026-12-24 i)")
     parser.add_argument("--out", type=Path, required=True, help="folder for the FAMILY_ROBOT folders")
     args = parser.parse_args(args)
 
@@ -561,7 +624,8 @@ def main(args=None) -> int:
         progress = Progress(family, args.count)
         attempts = straight = 0
         for number in range(args.first, args.first + args.count):
-            made = generate_problem(setup, family, number, args.seed, folder, args.time_limit)
+            made = generate_problem(setup, family, number, args.seed, folder, args.time_limit,
+                                    args.goals)
             attempts += made.attempts
             straight += made.straight
             progress.advance(f"{attempts} scenes drawn, {straight} goals with a free straight "

@@ -71,11 +71,7 @@ def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
     if near is not None:
         first[0] = np.clip(near, lower, upper)
 
-    target = pin.SE3.Identity()
-    target.translation = goal.position
-    if goal.orientation_xyzw is not None:
-        x, y, z, w = goal.orientation_xyzw
-        target.rotation = pin.Quaternion(w, x, y, z).toRotationMatrix()
+    target = _target(goal)
     data = model.createData()
     deadline = time.monotonic() + time_limit
     solutions: list[np.ndarray] = []
@@ -110,6 +106,30 @@ def solve_pose(checker, goal: PoseGoal, *, seed: int, restarts: int = 16,
     if near is not None:
         solutions.sort(key=lambda s: float(np.linalg.norm(s - near)))
     return solutions
+
+
+def descend(robot, goal: PoseGoal, q: np.ndarray) -> np.ndarray | None:
+    """One damped least-squares run from q ((dof,) rad) to the goal pose, no restarts: the
+    configuration it ends at, within the limits, when within the goal's tolerance, else
+    None. No collision check. For following a pose that moves in small steps (each run from
+    the step before's solution stays on its branch), as solve_pose's restarts would not."""
+    model = robot.model
+    lower, upper = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
+    q, errors = _descend(model, model.createData(), _frame_id(model, goal.frame), _target(goal),
+                         goal, np.clip(np.asarray(q, dtype=float), lower, upper), lower, upper,
+                         math.inf)
+    if errors[0] > goal.position_tolerance or errors[1] > goal.orientation_tolerance:
+        return None
+    return q
+
+
+def _target(goal: PoseGoal) -> pin.SE3:
+    target = pin.SE3.Identity()
+    target.translation = goal.position
+    if goal.orientation_xyzw is not None:
+        x, y, z, w = goal.orientation_xyzw
+        target.rotation = pin.Quaternion(w, x, y, z).toRotationMatrix()
+    return target
 
 
 def _descend(model, data, fid, target: pin.SE3, goal: PoseGoal, q: np.ndarray,

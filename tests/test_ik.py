@@ -10,7 +10,7 @@ import pytest
 from zenplan.collision import CollisionChecker
 from zenplan.errors import InvalidGoal, InvalidRequest
 from zenplan.planner.goals import PoseGoal, pose_goal_from_json
-from zenplan.planner.ik import solve_pose
+from zenplan.planner.ik import descend, solve_pose
 from zenplan.worlds import load_world
 
 
@@ -119,6 +119,20 @@ def test_planar_elbow_closed_form(planar):
     # sorted by distance to near: the first is the closed-form solution nearer the start
     nearest = min(closed, key=lambda q: np.linalg.norm(q - near))
     np.testing.assert_allclose(solutions[0], nearest, atol=1e-4)
+
+
+def test_descend_follows_the_branch_it_starts_on(planar):
+    """ik.descend: one run from the given state, no restarts: started near one closed-form
+    elbow solution it ends at that one (not the other), and None when the pose is out of
+    reach."""
+    x, z = 1.2, -0.6
+    goal = PoseGoal("tip", np.array([x, 0.0, z]), None, position_tolerance=1e-6)
+    for closed in _elbow_solutions(x, z):
+        q = descend(planar.robot, goal, closed + 0.05)
+        assert q is not None
+        np.testing.assert_allclose(q, closed, atol=1e-4)
+    far = PoseGoal("tip", np.array([2.5, 0.0, 0.0]), None)        # beyond L1 + L2 = 2 m
+    assert descend(planar.robot, far, np.zeros(2)) is None
 
 
 def test_unreachable_pose(arm7):

@@ -155,9 +155,11 @@ def test_robot_files_are_what_bench_robots_writes(tmp_path):
 
 @pytest.mark.slow
 def test_problems_are_what_bench_scenes_writes(tmp_path):
+    # the fixed problems were drawn before --goals way_in (the default now) existed
     robot = "kinova_j2s6s200"
     subprocess.run([sys.executable, str(ROOT / "bench" / "scenes.py"), "--robot", robot,
-                    "--robots", str(DATA), "--count", "2", "--seed", "1", "--out", str(tmp_path)],
+                    "--robots", str(DATA), "--count", "2", "--seed", "1", "--goals", "first",
+                    "--out", str(tmp_path)],
                    check=True, capture_output=True)
     for family, scene, request in problems(robot):
         for path in (scene, request):
