@@ -203,7 +203,8 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     With options.escape, a non-optimizing planner that has checked options.escape_after
     edges without a solution, while the start's or a goal's tip is confined, starts the
     query again with the ends of their escape motions (planner/escape.py) as further start
-    and goal states; a path through one comes back along its escape.
+    and goal states; a path through one comes back along its escape. When neither is
+    confined, its solve goes on where it stopped.
     With options.lazy, a single-query, non-optimizing planner takes an edge before the
     certification of its uncertain pieces, which only the edges of its solution get; a
     solution whose pending edge fails is dropped and the search goes on (_solve_certified).
@@ -243,14 +244,21 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     time_limit = float(options.time_limit)
     deadline = t0 + time_limit
     # optimizing planners keep their whole time (their solutions reach the problem only when
-    # solve returns, so an edge budget would cut their optimization short): no escapes
-    escaping = (options.escape and not spec.optimizing
-                and any(confined(checker, q) for q in (start, *goals)))
-    budget = validator.edges + options.escape_after if escaping else None
+    # solve returns, so an edge budget would cut their optimization short): no escapes.
+    # Whether the start or a goal is confined (two clearance bounds on convex stand-ins, a
+    # few tenths of a millisecond, as long as a median Panda query's search) is asked only of
+    # a query the edge budget did not solve; one that is not goes on with its trees
+    may_escape = options.escape and not spec.optimizing
+    budget = validator.edges + options.escape_after if may_escape else None
     status = _solve_certified(planner, pdef, spec, options, deadline, validator, budget,
                               lazy, dof, restarts)
+    escaping = (may_escape and not pdef.hasExactSolution() and time.perf_counter() < deadline
+                and any(confined(checker, q) for q in (start, *goals)))
+    if may_escape and not escaping and not pdef.hasExactSolution() and time.perf_counter() < deadline:
+        status = _solve_certified(planner, pdef, spec, options, deadline, validator, None,
+                                  lazy, dof, restarts)
     escapes, escape_stats = ([], []), {}
-    if escaping and not pdef.hasExactSolution() and time.perf_counter() < deadline:
+    if escaping:
         t_escape = time.perf_counter()
         escapes = (_escapes(checker, [start], validator, deadline),
                    _escapes(checker, goals, validator, deadline))
