@@ -8,8 +8,9 @@ its own axis. An escape motion moves the tip of the arm (the child link of the l
 with everything fixed to it: hand, fingers, tool, attached objects) along a straight line
 in the world with its orientation kept, first back along the last joint's axis (away from
 where the tip's geometry lies), else straight up. It goes in steps of STEP m, each solved
-by damped least squares weighted away from the joint limits (notes 2.79; weighted least
-norm) and certified by the checker's edge check, until the lower bound on the tip's
+by damped least squares (notes 2.79) in which a joint's motion towards a limit within
+LIMIT_ZONE is weighted down (weighted least norm; motion away from it is not) and
+certified by the checker's edge check, until the lower bound on the tip's
 clearance to the world (its convex stand-ins) reaches CLEARANCE m. A direction stopped
 before that (its next step collides or leaves the line, or DISTANCE m covered) still
 counts when it went PARTIAL_STEPS steps: the clearest such escape is taken, a shorter way
@@ -122,12 +123,23 @@ def _solve_step(model, data, joint: int, target: pin.SE3, q: np.ndarray, lower, 
         jacobian = pin.getJointJacobian(model, data, joint, pin.LOCAL_WORLD_ALIGNED)
         margin = np.minimum(q - lower, upper - q)
         weight = np.clip(margin / LIMIT_ZONE, 1e-3, 1.0) ** 2
-        weighted = jacobian * weight
-        step = weighted.T @ np.linalg.solve(weighted @ jacobian.T
-                                            + DAMPING ** 2 * np.eye(6), error)
+        step = _weighted_step(jacobian, weight, error)
+        # only motion towards the nearer limit is weighted down (weighted least norm): a
+        # joint at its limit that the step takes away from it moves freely (a folded arm
+        # in a cage leaves it by unfolding a joint that sits at its limit)
+        away = step * (0.5 * (lower + upper) - q) > 0
+        if (weight[away] < 1.0).any():
+            step = _weighted_step(jacobian, np.where(away, 1.0, weight), error)
         q = np.clip(q + step, lower, upper)
     pin.forwardKinematics(model, data, q)
     return q if np.abs(_pose_error(data, joint, target)).max() <= LINE_TOLERANCE else None
+
+
+def _weighted_step(jacobian: np.ndarray, weight: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """The damped least-squares joint step (dof,) towards the pose error (6,), joint i's
+    motion weighted by weight[i] (small: it hardly moves)."""
+    weighted = jacobian * weight
+    return weighted.T @ np.linalg.solve(weighted @ jacobian.T + DAMPING ** 2 * np.eye(6), error)
 
 
 def _pose_error(data, joint: int, target: pin.SE3) -> np.ndarray:

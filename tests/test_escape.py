@@ -131,3 +131,35 @@ def test_without_escape_the_planner_reports_none(caged):
     options = PlannerOptions(time_limit=20.0, seed=3, escape=False)
     result = plan(checker, world.configurations["start"], goal, options)
     assert "escapes_used" not in result.stats
+
+
+@pytest.mark.mbm
+def test_a_goal_with_joints_at_their_limits_escapes_by_moving_them_away(tmp_path):
+    """bench/scenes.py's Panda cage problem 53 (seed 1): the goal's first joint sits at its
+    limit, and the hand's straight way out moves it away from there. The escape's steps weight down only motion towards a limit (weighted
+    least norm); weighting every motion of a joint near its limit stopped this escape after
+    6 cm, inside the cage, and left the problem unsolved in 30 s."""
+    import subprocess
+    import sys
+
+    from support import MBM, ROOT
+    from zenplan.pipeline import load_problem
+    from zenplan.request import parse_request
+    from zenplan.tools.problems import load_problems
+
+    urdf, srdf = MBM / "panda" / "panda.urdf", MBM / "panda" / "panda.srdf"
+    subprocess.run([sys.executable, str(ROOT / "bench" / "scenes.py"), "--urdf", str(urdf),
+                    "--srdf", str(srdf), "--group", "panda_arm", "--start-state", "ready",
+                    "--tcp", "panda_hand", "--family", "cage", "--first", "53", "--count", "1",
+                    "--seed", "1", "--out", str(tmp_path)], check=True, capture_output=True,
+                   timeout=300)
+    problem, = load_problems([str(tmp_path / "cage_panda")], urdf=str(urdf), srdf=str(srdf))
+    loaded = load_problem(parse_request(problem.request))
+    checker = CollisionChecker(loaded.world)
+    goal = np.asarray(loaded.goal, dtype=float)
+    robot = checker.robot
+    assert np.minimum(goal - robot.lower, robot.upper - goal).min() < 1e-9
+    path = escape_path(checker, goal)
+    assert path is not None and np.array_equal(path[0], goal)
+    assert checker.world_clearance_bound(path[-1], tip_bodies(checker)) >= CLEARANCE
+    assert not DenseChecker(loaded.world).path_collides(path, 2e-3)
