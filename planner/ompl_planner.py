@@ -245,18 +245,19 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     deadline = t0 + time_limit
     # optimizing planners keep their whole time (their solutions reach the problem only when
     # solve returns, so an edge budget would cut their optimization short): no escapes.
-    # Whether the start or a goal is confined (two clearance bounds on convex stand-ins, a
-    # few tenths of a millisecond, as long as a median Panda query's search) is asked only of
-    # a query the edge budget did not solve; one that is not goes on with its trees
+    # Whether the start or a goal is confined (clearance bounds on convex stand-ins, a few
+    # tenths of a millisecond: a tenth of a median Panda query's solve) is asked only of a
+    # query the edge budget did not solve
     may_escape = options.escape and not spec.optimizing
     budget = validator.edges + options.escape_after if may_escape else None
     status = _solve_certified(planner, pdef, spec, options, deadline, validator, budget,
                               lazy, dof, restarts)
-    escaping = (may_escape and not pdef.hasExactSolution() and time.perf_counter() < deadline
-                and any(confined(checker, q) for q in (start, *goals)))
-    if may_escape and not escaping and not pdef.hasExactSolution() and time.perf_counter() < deadline:
-        status = _solve_certified(planner, pdef, spec, options, deadline, validator, None,
-                                  lazy, dof, restarts)
+    escaping = False
+    if may_escape and not pdef.hasExactSolution() and time.perf_counter() < deadline:
+        escaping = any(confined(checker, q) for q in (start, *goals))
+        if not escaping:        # the solve goes on with its trees
+            status = _solve_certified(planner, pdef, spec, options, deadline, validator, None,
+                                      lazy, dof, restarts)
     escapes, escape_stats = ([], []), {}
     if escaping:
         t_escape = time.perf_counter()
