@@ -644,7 +644,6 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
         # a piece to be halved needs no flags: a first pass stops at its first failure and
         # a second, marking every failure, runs only when that one cannot be halved away;
         # every other failing state needs its flags, so one pass marks them all
-        witnessed = False
         for attempt in range(0 if split else 1, 2):
             all_failures = attempt == 1
             free = True
@@ -702,11 +701,13 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
                     row[l] = 1
                 elif coherent:
                     since[l], reach[l] = s_par, _reach(gap, rate[l])
-            # a piece written out with a link touching the world: a certain collision there
-            # ends the edge before its pairs are tested (the witness reads only link flags)
-            witnessed = witness and not free and not split
-            if witnessed and _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose,
-                                      w_size, v_first, v_last, w_kind, w_skip):
+            # a piece to be written out with a link touching the world: a certain collision
+            # there ends the edge before its pairs are tested. The witness reads only link
+            # flags, so this is the one place it can find one: a piece written out with
+            # none (only pairs failing) has none to find
+            if (witness and not free and not split
+                    and _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size,
+                                 v_first, v_last, w_kind, w_skip)):
                 return -1, out, flags
             if free or all_failures:
                 for p in range(P):
@@ -801,10 +802,6 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
             stack_s[top + 1], stack_w[top + 1] = s_par - w / 2, w / 2
             top += 2
             continue
-        if witness and not witnessed and _witness(T, row, l_joint, l_local, l_radius, v_local,
-                                                  w_pose, w_size, v_first, v_last, w_kind,
-                                                  w_skip):
-            return -1, out, flags
         out[count, 0] = s_par
         out[count, 1] = w
         count += 1

@@ -3,18 +3,24 @@ last joint's axis, every edge free under an independent dense check, and plannin
 goes through the escape."""
 
 import dataclasses
+import subprocess
+import sys
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from zenplan.collision import CollisionChecker
+from zenplan.pipeline import load_problem
 from zenplan.planner import PlannerOptions, plan
 from zenplan.planner.escape import CLEARANCE, confined, escape_path, tip_bodies
+from zenplan.request import parse_request
+from zenplan.tools.problems import load_problems
 from zenplan.worlds import load_world
 from zenplan.worlds.model import Placed, Shape
 
 from dense_check import DenseChecker
+from support import MBM, ROOT
 
 GAP = 0.02          # m between the hand and each side wall
 INSERTION = 0.05    # m of the hand inside the cage
@@ -139,14 +145,6 @@ def test_a_goal_with_joints_at_their_limits_escapes_by_moving_them_away(tmp_path
     limit, and the hand's straight way out moves it away from there. The escape's steps weight down only motion towards a limit (weighted
     least norm); weighting every motion of a joint near its limit stopped this escape after
     6 cm, inside the cage, and left the problem unsolved in 30 s."""
-    import subprocess
-    import sys
-
-    from support import MBM, ROOT
-    from zenplan.pipeline import load_problem
-    from zenplan.request import parse_request
-    from zenplan.tools.problems import load_problems
-
     urdf, srdf = MBM / "panda" / "panda.urdf", MBM / "panda" / "panda.srdf"
     subprocess.run([sys.executable, str(ROOT / "bench" / "scenes.py"), "--urdf", str(urdf),
                     "--srdf", str(srdf), "--group", "panda_arm", "--start-state", "ready",
