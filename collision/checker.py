@@ -43,7 +43,6 @@ from zenplan.collision.spheres import link_spheres
 from zenplan.worlds.model import PRIMITIVE_KINDS, Placed, Shape, World, frame_id, joint_axes
 
 log = logging.getLogger("zenplan.collision")
-compiling.listen()
 
 # spheres per group of the sphere layer's link -> group -> sphere hierarchy
 GROUP_SIZE = 6

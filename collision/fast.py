@@ -47,9 +47,11 @@ of a call from Python one by one (~0.08 us each); every state loop lives in the 
 `_run`, since calls between numba functions that pass many arrays cost more than the tests
 themselves.
 
-Compilation (numba, cached on disk; zenplan.compiling says when it happens): each kernel is
-compiled for one signature, the checker passing writable C-contiguous float64, int64 and
-uint8 arrays. The helpers (names starting with an underscore) are `register_jitable`, so
+Compilation (numba, cached on disk; zenplan.compiling says when it happens; the decorators
+are zenplan.jit's, so a process with the compiled kernel library takes its kernels from
+there without importing numba): each kernel is compiled for one signature, the checker
+passing writable C-contiguous float64, int64 and uint8 arrays (the library's kernels take
+nothing else). The helpers (names starting with an underscore) are `register_jitable`, so
 numba compiles each once per argument types (an `njit` function is compiled once per
 constant argument too: `_run(_STATES, ...)` and `_run(_PIECES, ...)` apart), and those on
 hot paths are forceinline, so LLVM inlines them where they are called (as `inline="always"`
@@ -61,10 +63,7 @@ compile it in, since every kernel that calls it optimizes and generates its code
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, types
-from numba.core.imputils import impl_ret_borrowed
-from numba.extending import intrinsic, register_jitable
-from numba.np.arrayobj import make_array, populate_array
+from zenplan.jit import intrinsic, njit, register_jitable
 
 # helpers on the kernels' hot paths: compiled once, and inlined by LLVM wherever they are
 # called (forceinline: a call passing arrays costs more than most of their bodies)
@@ -126,6 +125,10 @@ def _fields(typingctx, floats, ints, names):
     An intrinsic so that a field costs a few loads from the header and no call: numba
     compiles an ordinary accessor once per constant field index, and `reshape` brings in
     its shape checks and their error formatting."""
+    from numba import types
+    from numba.core.imputils import impl_ret_borrowed
+    from numba.np.arrayobj import make_array, populate_array
+
     if not isinstance(names, types.StringLiteral):
         return None
     layout = [_FIELD_LAYOUT[name] for name in names.literal_value.split()]

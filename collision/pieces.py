@@ -29,10 +29,9 @@ import weakref
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
-from numba.extending import register_jitable
 
 from zenplan.collision.fast import _axis_distance, _joint_transforms, _place_geometry, _table_node
+from zenplan.jit import njit, register_jitable
 from zenplan.worlds.model import Shape
 
 MAX_PIECES = 64            # pieces per mesh at most

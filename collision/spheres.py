@@ -55,9 +55,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
-from numba.extending import register_jitable
 
+from zenplan.jit import njit, register_jitable
 from zenplan.worlds.model import Placed, Shape
 
 PIECE = 0.006             # m, longest edge of a surface piece (exact-cover unit)

@@ -36,11 +36,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 import pinocchio as pin
-from numba import njit
-from numba.extending import register_jitable
 
 from zenplan import compiling
 from zenplan.dynamics.options import CONTROLLERS
+from zenplan.jit import njit, register_jitable
 
 REVOLUTE = 0
 PRISMATIC = 1
@@ -62,7 +61,6 @@ RK_STAGES = {"rk3": 3, "rk4": 4}
 """Integrator name (options.INTEGRATORS) -> its number of stages, the code `simulate` takes."""
 PD_PLUS = CONTROLLER_CODE["pd_plus"]
 NO_CONTROL = CONTROLLER_CODE["none"]
-compiling.listen()
 
 # helpers of the kernels' hot paths: compiled once per argument types and inlined by LLVM
 # where they are called (numba's own inline="always" typed them again at every call site,

@@ -16,12 +16,16 @@ compiles the rest:
 - "clearance": the spheres' clearance bounds (fast.clearance_bounds); until they are ready,
   CollisionChecker.min_clearance's branch and bound goes without them (the same answer).
 
+- "library": last and at low priority, every kernel once more, ahead of time, into the
+  compiled kernel library (zenplan/kernel_library.py), which later processes load without
+  numba (zenplan.jit).
+
 The background process builds a small built-in world to get arguments of the kernels' one
 signature each (every world's arrays have the same types) and reports each part on its
 stdout as it finishes; it outlives a one-shot `zenplan plan`, so the cache is complete for
 the next process. `ZENPLAN_BACKGROUND_COMPILE=0` turns it off (everything compiles in the
-process that needs it, on first call). `python -m zenplan.compiling` compiles everything
-at once (`compile_all`).
+process that needs it, on first call, and no library is built). `python -m
+zenplan.compiling` compiles everything at once and builds the library (`compile_all`).
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ import subprocess
 import sys
 import time
 
-BACKGROUND = ("collision", "dynamics", "clearance")
+BACKGROUND = ("collision", "dynamics", "clearance", "library")
 """The parts the background process compiles, in this order."""
 _KERNEL_MODULES = ("zenplan.collision.", "zenplan.dynamics.kernels")
 _NOTICE = ("zenplan: compiling the numba kernels (first use on this machine or after an "
@@ -48,7 +52,7 @@ def listen() -> None:
     """From now on in this process, the first compilation of a zenplan kernel (a cache
     miss) says so on stderr, once, and starts the background compiler for `BACKGROUND`.
     numba reports compilations as events, so nothing is checked while the cache serves.
-    Called by the modules whose kernels it concerns, at import; idempotent."""
+    Called by zenplan.jit when the kernels become numba's; idempotent."""
     global _listening
     if not _listening:
         from numba.core import event
@@ -128,6 +132,9 @@ def wait(part: str, timeout: float = 300.0) -> None:
 
 def _compile(parts: list[str]) -> None:
     """The background compiler: each part's kernels called once, reported on stdout."""
+    from zenplan import jit
+
+    jit.use_numba()             # a compiler: numba's kernels, not the library's
     for part in parts:
         _compile_part(part)
         try:
@@ -151,6 +158,8 @@ def _compile_part(part: str) -> None:
         from zenplan.collision.checker import CollisionChecker
 
         CollisionChecker(world, warm=False).warm_up_clearance()
+    elif part == "library":
+        _build_library()
     elif part == "dynamics":
         from zenplan.dynamics import kernels
 
@@ -164,11 +173,24 @@ def _compile_part(part: str) -> None:
 
 
 def compile_all() -> None:
-    """Compile (or load) every kernel now, as a first use would, and wait for the
-    background compiler: `python -m zenplan.compiling` (`make test` runs it first, so that
-    no test races a compilation). Every part is called here once more at the end, so the
-    cache is complete when this returns even if a background compiler died or belongs to
-    another process."""
+    """Compile (or load) every kernel now, as a first use would, wait for the background
+    compiler, and build the kernel library: `python -m zenplan.compiling` (`make test` runs
+    it first, so that no test races a compilation). Every part is called here once more at
+    the end, so the cache is complete when this returns even if a background compiler died
+    or belongs to another process."""
+    from zenplan import jit
+
+    jit.use_numba()
+    _compile_sphere_kernels()       # here, the rest beside
+    for part in BACKGROUND:
+        wait(part)
+        # here too: loaded from the cache when the background compiler (this process's,
+        # or one a previous process left running) has finished it, else compiled now
+        _compile_part(part)
+
+
+def _compile_sphere_kernels() -> None:
+    """The sphere layer's kernels (a checker's warm-up) and a mesh's sphere model's."""
     import numpy as np
     import trimesh
 
@@ -176,18 +198,33 @@ def compile_all() -> None:
     from zenplan.collision.spheres import _surface_spheres
     from zenplan.worlds import load_world
 
-    CollisionChecker(load_world("planar2r_wall"))     # sphere kernels here, the rest beside
+    CollisionChecker(load_world("planar2r_wall"))
     # a mesh's sphere model, convex (hull planes) and not (inside tests on the faces)
     corners = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float) * 0.1
     _surface_spheres(corners[[[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]])
     ring = trimesh.creation.annulus(r_min=0.02, r_max=0.05, height=0.02)
     _surface_spheres(np.asarray(ring.vertices)[np.asarray(ring.faces)])
+
+
+def _build_library() -> None:
+    """The "library" part: unless the library exists, every kernel called once (numba
+    compiles it or loads it from its cache) for its signature, then the library built from
+    them, at low priority in a background compiler (it takes about a minute of one core)."""
+    from zenplan import kernel_library
+
+    if kernel_library.exists():
+        return
+    if os.environ.get("_ZENPLAN_COMPILING") == "1":
+        try:
+            os.nice(10)
+        except OSError:
+            pass
+    _compile_sphere_kernels()
     for part in BACKGROUND:
-        wait(part)
-        # here too: loaded from the cache when the background compiler (this process's,
-        # or one a previous process left running) has finished it, else compiled now
-        _compile_part(part)
+        if part != "library":
+            _compile_part(part)
     _compile_probes()
+    kernel_library.build()
 
 
 def _compile_probes() -> None:
@@ -197,7 +234,7 @@ def _compile_probes() -> None:
     would wait for it (`ready`)."""
     import numpy as np
 
-    from zenplan.collision import fast
+    from zenplan.collision import fast, pieces
     from zenplan.collision.checker import CollisionChecker
     from zenplan.dynamics import kernels
     from zenplan.worlds import load_world
@@ -207,6 +244,16 @@ def _compile_probes() -> None:
     q = np.ascontiguousarray((world.robot.lower + world.robot.upper)[None] / 2)
     fast.table_bounds(q, *checker._args)
     fast.first_witness(q, checker._one_flags.copy(), *checker._args)
+    # the clearance tables' builders (a new robot's; the built-in worlds' come from the
+    # disk cache), on one node of the base and link 2 (the pair hangs on joints 1 and 2)
+    a, b, _ = checker._pairs[0]
+    joints, one = np.array([1, 2], dtype=np.int64), np.ones(2, dtype=np.int64)
+    fast.pair_table(*checker._args, 0, joints, np.zeros(2), np.ones(2), one, np.zeros(2),
+                    np.zeros((len(checker._s_radius), 2)), 0.1)
+    pieces.pair_table(*checker._chain, *checker._geometry_frames, checker._body_geometries[a],
+                      checker._body_geometries[b], joints, np.zeros(2), np.ones(2), one,
+                      np.zeros(2), checker._piece_lip(a, b, [1, 2]), 0.1,
+                      *checker._convex.arrays())
     arrays = kernels._pack(world.robot.model)
     kernels.rnea(arrays, q[0], q[0], q[0])
     kernels.aba(arrays, q[0], q[0], q[0])
