@@ -26,6 +26,7 @@ import numpy as np
 from zenplan.collision.layer_stats import LAYERS
 from zenplan.pipeline import run
 from zenplan.response import STAGES
+from zenplan.service.worker import settle
 from zenplan.tools.problems import load_problems
 from zenplan.tools.progress import Progress
 
@@ -57,6 +58,7 @@ def measure(problems: list[tuple[str, dict]]) -> dict[str, list[dict]]:
         if source not in warmed:
             warmed.add(source)
             run(request)
+            settle()          # as a worker does once warm (service/worker.py)
         out[family].append(run(request).to_dict())
         progress.advance(family)
     return out

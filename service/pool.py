@@ -533,11 +533,13 @@ def _worker_main(conn: connection.Connection, warm: tuple[str, ...],
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent handles shutdown
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     from zenplan.dynamics import two_halves
-    from zenplan.service.worker import answer, warm_worlds
+    from zenplan.service.worker import answer, settle, warm_worlds
 
     two_halves.spare_core(spare_core)
 
-    conn.send_bytes(json.dumps({"ready": True, "warm": warm_worlds(warm)}).encode())
+    warmed = warm_worlds(warm)
+    settle()
+    conn.send_bytes(json.dumps({"ready": True, "warm": warmed}).encode())
     while True:
         try:
             message = conn.recv_bytes()

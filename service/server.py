@@ -30,7 +30,7 @@ from zenplan.errors import STATUS_CODES, Status
 from zenplan.policy import WORLD_DIRS_ENV
 from zenplan.provenance import versions
 from zenplan.service.transport import DEFAULT_PREFIX, session_config
-from zenplan.service.worker import warm_worlds
+from zenplan.service.worker import settle, warm_worlds
 from zenplan.worlds.builtin import builtin_worlds
 
 log = logging.getLogger("zenplan.server")
@@ -106,6 +106,7 @@ class PlanningServer:
         if workers == 0:
             self.pool = InlinePool(max_queue)
             warm_worlds(builtin_worlds())
+            settle()
         else:
             from zenplan.service.pool import WorkerPool
 

@@ -1,5 +1,5 @@
 """What a planning worker does, in a worker process or the server's own thread: warm its
-caches, and answer one query's bytes (JSON-ready, never raises)."""
+caches, settle, and answer one query's bytes (JSON-ready, never raises)."""
 
 from __future__ import annotations
 
@@ -41,3 +41,18 @@ def warm_worlds(names) -> dict[str, str | None]:
         except ZenplanError as e:
             out[name] = e.message
     return out
+
+
+def settle() -> None:
+    """Once a worker process holds what it keeps for its life (modules, worlds, checkers,
+    kernels): collect, then move every object alive into the garbage collector's permanent
+    generation (gc.freeze), so that the collector's full passes during requests stop
+    traversing them all (the bindings of pinocchio, OMPL and FCL, numpy, the worlds). With
+    its kernels from the kernel library, so without numba's many objects to space the full
+    passes out, a worker answers the Panda's MotionBenchMaker problems in 0.90x the time
+    (bench/pipeline.py, which settles the same way). For worker processes only:
+    `zenplan.plan` leaves its caller's collector alone."""
+    import gc
+
+    gc.collect()
+    gc.freeze()

@@ -175,7 +175,7 @@ def run_batch(problems: list[Problem], output: Path, options: BatchOptions, *,
             meter.advance(f"{report.retries} resubmitted" if report.retries else "")
 
     try:
-        if options.local:
+        if options.local and todo:
             _run_local(todo, options.jobs or 1, record)
         elif todo:
             _Dispatcher(options, report).run(todo, record)
@@ -208,14 +208,17 @@ def _run_local(todo: list[Problem], jobs: int,
         out.setdefault("served_by", LOCAL_SERVER)
         record(problem, out, {"attempts": 1, "wall_ms": round(wall_ms, 3)})
 
-    if jobs == 1 or len(todo) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        for problem in todo:
+    from zenplan.service.worker import settle
+
+    first, rest = todo[0], todo[1:]
+    done(first, *_local_answer(first.payload))
+    settle()              # what the first answer loaded, kept for the batch (and the forks)
+    if jobs == 1 or not rest or "fork" not in multiprocessing.get_all_start_methods():
+        for problem in rest:
             done(problem, *_local_answer(problem.payload))
         return
     import concurrent.futures
 
-    first, rest = todo[0], todo[1:]
-    done(first, *_local_answer(first.payload))
     with concurrent.futures.ProcessPoolExecutor(
             jobs, mp_context=multiprocessing.get_context("fork")) as pool:
         futures = {pool.submit(_local_answer, p.payload): p for p in rest}
