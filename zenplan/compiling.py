@@ -30,6 +30,7 @@ zenplan.compiling` compiles everything at once and builds the library (`compile_
 
 from __future__ import annotations
 
+import contextlib
 import os
 import select
 import subprocess
@@ -67,9 +68,25 @@ def _kernel(function) -> bool:
     return getattr(function, "__module__", "").startswith(_KERNEL_MODULES)
 
 
+@contextlib.contextmanager
+def expected():
+    """Within this block a compilation is no first use: it says nothing and starts no
+    background compiler (the kernel library's build, which compiles every kernel again)."""
+    global _expected
+    _expected += 1
+    try:
+        yield
+    finally:
+        _expected -= 1
+
+
+_expected = 0
+
+
 def _on_compile_start(self, ev) -> None:
     global _announced
-    if _announced or not _kernel(getattr(ev.data.get("dispatcher"), "py_func", None)):
+    if _announced or _expected or not _kernel(getattr(ev.data.get("dispatcher"), "py_func",
+                                                       None)):
         return
     _announced = True
     print(_NOTICE, file=sys.stderr, flush=True)
@@ -184,6 +201,8 @@ def compile_all() -> None:
     _compile_sphere_kernels()       # here, the rest beside
     for part in BACKGROUND:
         wait(part)
+        if part == "library":
+            _compile_probes()
         # here too: loaded from the cache when the background compiler (this process's,
         # or one a previous process left running) has finished it, else compiled now
         _compile_part(part)

@@ -26,6 +26,7 @@ compiler builds it last, at low priority (zenplan.compiling).
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import importlib
 import importlib.machinery
@@ -78,6 +79,7 @@ def _cpu_flags() -> bytes | None:
     return None
 
 
+@functools.lru_cache(maxsize=None)
 def key() -> str | None:
     """The hash the library's name carries, or None where no library can be used."""
     flags = _cpu_flags()
@@ -95,6 +97,7 @@ def key() -> str | None:
 
 
 def _path(digest: str) -> Path:
+    """Where the library of key `digest` lives: the zenplan cache's kernels/ folder."""
     from zenplan.collision.disk_cache import cache_dir
 
     suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
@@ -125,6 +128,7 @@ def load():
 
 
 def exists() -> bool:
+    """Whether this process would find a library (`load`) without loading it."""
     digest = key() if enabled() else None
     return digest is not None and _path(digest).is_file()
 
@@ -142,13 +146,18 @@ def build() -> Path | None:
     import fcntl
     import warnings
 
-    from zenplan import jit
+    from zenplan import compiling, jit
 
     jit.use_numba()
     for name in KERNEL_MODULES:
         importlib.import_module(name)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path.parent / ".build.lock", "w") as lock, warnings.catch_warnings():
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        lock = open(path.parent / ".build.lock", "w")
+    except OSError as e:                # a cache folder that cannot be written: numba serves
+        log.warning("zenplan: the kernel library was not built (%s)", e)
+        return None
+    with lock, warnings.catch_warnings():
         fcntl.flock(lock, fcntl.LOCK_EX)      # one builder at a time; the others find it built
         if path.is_file():
             return path
@@ -169,7 +178,7 @@ def build() -> Path | None:
                     if kernel.options.get("nogil"):
                         releasing.add(kernel.py_func)
             try:
-                with _releasing_the_gil(releasing):
+                with _releasing_the_gil(releasing), compiling.expected():
                     cc.compile()
             except Exception as e:         # no compiler, no distutils: numba serves
                 log.warning("zenplan: the kernel library was not built (%s)", e)
