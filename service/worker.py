@@ -51,8 +51,18 @@ def settle() -> None:
     its kernels from the kernel library, so without numba's many objects to space the full
     passes out, a worker answers the Panda's MotionBenchMaker problems in 0.90x the time
     (bench/pipeline.py, which settles the same way). For worker processes only:
-    `zenplan.plan` leaves its caller's collector alone."""
+    `zenplan.plan` leaves its caller's collector alone. At exit they are unfrozen, so that
+    the interpreter's last collections free them (else nanobind, OMPL's binding, reports
+    its objects as leaked)."""
+    import atexit
     import gc
 
+    global _settled
     gc.collect()
     gc.freeze()
+    if not _settled:
+        atexit.register(gc.unfreeze)
+        _settled = True
+
+
+_settled = False

@@ -142,6 +142,8 @@ def test_local(tmp_path):
         "p:1": "SUCCESS", "two": "SUCCESS", "p:3": "INVALID_REQUEST", "p:4": "INVALID_START"}
     assert {r["served_by"] for r in by_id.values()} == {"local"}
     assert "SUCCESS" in out.stdout and "p95" in out.stdout and "4/4 done" in out.stderr
+    # settled (service.worker.settle), and unfrozen at exit: no binding reports leaks
+    assert "leaked" not in out.stderr, out.stderr
 
 
 # ---------------------------------------------------------------------------- servers
