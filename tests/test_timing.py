@@ -563,19 +563,23 @@ def test_kinematic_segments_in_closed_form_are_toppras_solution():
 
 
 def test_toppra_is_imported_without_matplotlib_or_scipy_interpolate_and_its_splines_work():
-    """toppra binds scipy.interpolate's classes at import; zenplan's import defers them
-    (0.25 s of every process) and they still work once called: a SplineInterpolator through
-    its waypoints, a SimplePath's BPoly."""
+    """toppra binds scipy.interpolate's classes at import and imports scipy.sparse for its
+    ECOS wrapper; zenplan's import defers them (0.25 s and 0.1 s of every process) and they
+    still work once called: a SplineInterpolator through its waypoints, a SimplePath's BPoly,
+    the ECOS wrapper's scipy.sparse."""
     import subprocess
     import sys
 
     code = ("import sys; from zenplan.timing.toppra_import import toppra; "
-            "print(sorted(m for m in ('matplotlib', 'scipy.interpolate') if m in sys.modules)); "
+            "print(sorted(m for m in ('matplotlib', 'scipy.interpolate', 'scipy.sparse') "
+            "if m in sys.modules)); "
             "import numpy as np; p = toppra.SplineInterpolator([0, 1, 2], [[0.0], [1.0], [0.5]]); "
             "s = toppra.SimplePath([0, 1], np.array([[0.0], [2.0]])); "
-            "print(float(p(np.array([1.0]))[0, 0]), float(s(np.array([0.5]))[0, 0]))")
+            "from toppra.solverwrapper import ecos_solverwrapper as e; "
+            "m = e.scipy.sparse.csc_matrix(np.eye(2)); "
+            "print(float(p(np.array([1.0]))[0, 0]), float(s(np.array([0.5]))[0, 0]), m.nnz)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd="/")
     assert out.returncode == 0, out.stderr
     first, second = out.stdout.strip().splitlines()
     assert first == "[]"
-    assert [float(x) for x in second.split()] == pytest.approx([1.0, 1.0])
+    assert [float(x) for x in second.split()] == pytest.approx([1.0, 1.0, 2.0])

@@ -9,6 +9,9 @@ the real one. toppra also binds scipy.interpolate's CubicSpline, UnivariateSplin
 and BPoly when it is imported (about 0.25 s), for path classes zenplan does not use (its
 straight segments are `toppra_constraints.StraightLine`): during the import they are bound
 to stand-ins that import scipy.interpolate when first called or asked for an attribute.
+Its ECOS solver wrapper (zenplan's TOPP-RA takes seidel) imports scipy.sparse (about 0.1 s,
+numpy.f2py with it): a stand-in during the import, so the module it binds is scipy, whose
+`scipy.sparse` imports the real one when the wrapper first asks for it.
 Import toppra through this module (`from zenplan.timing.toppra_import import
 toppra`) before any `toppra.*` import.
 
@@ -68,6 +71,8 @@ def _import_toppra():
         stand_ins["matplotlib"].pyplot = stand_ins["matplotlib.pyplot"]
     if "scipy.interpolate" not in sys.modules:
         stand_ins["scipy.interpolate"] = _DeferredNames("scipy.interpolate")
+    if "scipy.sparse" not in sys.modules:      # for the ECOS solver wrapper only
+        stand_ins["scipy.sparse"] = _OnFirstUse("scipy.sparse")
     sys.modules.update(stand_ins)
     try:
         import toppra
