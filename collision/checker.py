@@ -37,7 +37,7 @@ from zenplan.collision.disk_cache import cached
 from zenplan.collision.hulls import MARGIN, Hulls, bounding_sphere
 from zenplan.collision.layer_stats import LayerStats
 from zenplan.collision import pieces as pieces_module
-from zenplan.collision.pieces import PieceSet, certify_pair, certify_world_pieces, pair_table, shape_pieces
+from zenplan.collision.pieces import PieceSet, shape_pieces
 from zenplan.collision.shapes import fcl_geometry, grown, inflatable, mesh_hull, world_plane
 from zenplan.collision.spheres import link_spheres
 from zenplan.worlds.model import PRIMITIVE_KINDS, Placed, Shape, World, frame_id, joint_axes
@@ -199,12 +199,12 @@ class CollisionChecker:
         self._place(q)
         if self.bodies:
             geometries = self._body_geometries[0]
-            certify_world_pieces(q, qb, 1.0, 1.0, 0, geometries, 1e-3, *self._chain,
-                                 *self._geometry_frames, self._carried,
-                                 *self._convex.arrays(), *self._world_pieces, self._ignored_rows[0])
-            certify_pair(q, qb, 1.0, 1.0, 0, 0, 0, geometries, geometries, 1e-3, *self._chain,
-                         *self._geometry_frames, self._carried,
-                         *self._convex.arrays())
+            pieces_module.certify_world_pieces(
+                q, qb, 1.0, 1.0, 0, geometries, 1e-3, *self._chain, *self._geometry_frames,
+                self._carried, *self._convex.arrays(), *self._world_pieces, self._ignored_rows[0])
+            pieces_module.certify_pair(
+                q, qb, 1.0, 1.0, 0, 0, 0, geometries, geometries, 1e-3, *self._chain,
+                *self._geometry_frames, self._carried, *self._convex.arrays())
             if len(geometries):
                 pose = self._geometry_poses[geometries[0]]
                 self._convex.bound(geometries[0], pose, geometries[0], pose)
@@ -616,9 +616,10 @@ class CollisionChecker:
             joint_ids = np.array(joints2, dtype=np.int64)
 
             def piece_nodes(lo, h, n, rho):
-                return pair_table(parent, placement, axis, prismatic, g_joint, g_local,
-                                  a_geometries, b_geometries, joint_ids, lo, h, n, rho, lip,
-                                  TABLE_CAP, *self._convex.arrays())
+                return pieces_module.pair_table(
+                    parent, placement, axis, prismatic, g_joint, g_local, a_geometries,
+                    b_geometries, joint_ids, lo, h, n, rho, lip, TABLE_CAP,
+                    *self._convex.arrays())
 
             _TABLE_CACHE[key] = cached("piece_tables", (__file__, pieces_module.__file__),
                                        (*key[1:], TABLE_CAP, TABLE_LOSS, TABLE_MIN_LOSS,
@@ -835,7 +836,7 @@ class CollisionChecker:
                 stats.add("planes", started)
             if reached < end:      # the link's and the world's convex pieces from there
                 started = perf_counter()
-                reached = certify_world_pieces(
+                reached = pieces_module.certify_world_pieces(
                     qa, qb, reached, end, b, self._body_geometries[b], least, *self._chain,
                     *self._geometry_frames, self._carried, *self._convex.arrays(),
                     *self._world_pieces, self._ignored_rows[b])
@@ -846,10 +847,10 @@ class CollisionChecker:
         for p in pairs:
             (i, j), c = self.checked_pairs[p], self._pair_joint[p]
             started = perf_counter()
-            reached = certify_pair(qa, qb, start, end, i, j, c, self._body_geometries[i],
-                                   self._body_geometries[j], least, *self._chain,
-                                   *self._geometry_frames, self._carried,
-                                   *self._convex.arrays())
+            reached = pieces_module.certify_pair(
+                qa, qb, start, end, i, j, c, self._body_geometries[i], self._body_geometries[j],
+                least, *self._chain, *self._geometry_frames, self._carried,
+                *self._convex.arrays())
             stats.add("pieces", started)
             if reached < end:
                 left.append((reached, p))

@@ -57,12 +57,7 @@ def settle() -> None:
     import atexit
     import gc
 
-    global _settled
     gc.collect()
     gc.freeze()
-    if not _settled:
-        atexit.register(gc.unfreeze)
-        _settled = True
-
-
-_settled = False
+    atexit.unregister(gc.unfreeze)      # once, however often a process settles
+    atexit.register(gc.unfreeze)

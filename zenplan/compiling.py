@@ -39,7 +39,6 @@ import time
 
 BACKGROUND = ("collision", "dynamics", "clearance", "library")
 """The parts the background process compiles, in this order."""
-_KERNEL_MODULES = ("zenplan.collision.", "zenplan.dynamics.kernels")
 _NOTICE = ("zenplan: compiling the numba kernels (first use on this machine or after an "
            "upgrade; about half a minute, then cached on disk) ...")
 
@@ -65,7 +64,9 @@ def listen() -> None:
 
 
 def _kernel(function) -> bool:
-    return getattr(function, "__module__", "").startswith(_KERNEL_MODULES)
+    from zenplan.kernel_library import KERNEL_MODULES
+
+    return getattr(function, "__module__", "") in KERNEL_MODULES
 
 
 @contextlib.contextmanager
@@ -197,15 +198,18 @@ def compile_all() -> None:
     or belongs to another process."""
     from zenplan import jit
 
+    from zenplan import kernel_library
+
     jit.use_numba()
     _compile_sphere_kernels()       # here, the rest beside
     for part in BACKGROUND:
         wait(part)
-        if part == "library":
-            _compile_probes()
         # here too: loaded from the cache when the background compiler (this process's,
         # or one a previous process left running) has finished it, else compiled now
-        _compile_part(part)
+        if part != "library":
+            _compile_part(part)
+    _compile_probes()
+    kernel_library.build()          # every kernel has its signature in this process now
 
 
 def _compile_sphere_kernels() -> None:
@@ -226,18 +230,17 @@ def _compile_sphere_kernels() -> None:
 
 
 def _build_library() -> None:
-    """The "library" part: unless the library exists, every kernel called once (numba
-    compiles it or loads it from its cache) for its signature, then the library built from
-    them, at low priority in a background compiler (it takes about a minute of one core)."""
+    """The background compiler's "library" part: unless the library exists, every kernel
+    called once (numba compiles it or loads it from its cache) for its signature, then the
+    library built from them, at low priority (it takes about a minute of one core)."""
     from zenplan import kernel_library
 
     if kernel_library.exists():
         return
-    if os.environ.get("_ZENPLAN_COMPILING") == "1":
-        try:
-            os.nice(10)
-        except OSError:
-            pass
+    try:
+        os.nice(10)
+    except OSError:
+        pass
     _compile_sphere_kernels()
     for part in BACKGROUND:
         if part != "library":

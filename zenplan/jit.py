@@ -85,29 +85,26 @@ def resolve(d: Deferred):
     if d.kind == "jitable" and not _numba:
         return d.py_func
     with _lock:
-        if d.real is None and not _numba and _library_module() is not None:
-            for k in kernels():
-                if k.real is None:
-                    k.real = getattr(_library, _export_name(k), None)
-            _rebind()
+        if d.real is None and not _numba:
+            _bind_library()
         if d.real is None:
             use_numba()
     return d.real
 
 
-def _library_module():
+def _bind_library() -> None:
+    """Each unresolved kernel bound to the kernel library's, where it has one (the library
+    loaded on the first call)."""
     global _library
-    if _library is None:
-        from zenplan import kernel_library
-
-        _library = kernel_library.load() or False
-    return _library or None
-
-
-def _export_name(d: Deferred) -> str:
     from zenplan import kernel_library
 
-    return kernel_library.export_name(d)
+    if _library is None:
+        _library = kernel_library.load() or False
+    if _library:
+        for k in kernels():
+            if k.real is None:
+                k.real = getattr(_library, kernel_library.export_name(k), None)
+        _rebind()
 
 
 def use_numba() -> None:
@@ -126,11 +123,6 @@ def use_numba() -> None:
             _make_real(d)
         _numba = True
         _rebind()
-
-
-def using_numba() -> bool:
-    """Whether the kernels are numba's (use_numba), not the library's or unresolved."""
-    return _numba
 
 
 def _make_real(d: Deferred) -> None:

@@ -11,8 +11,8 @@ in about a millisecond, and zenplan.jit binds its kernels in place of numba's.
 
 The library's name carries a hash of what its code depends on (`key`): the kernel modules'
 sources (and those of the zenplan modules they import), Python's, numba's, llvmlite's and
-numpy's versions and the CPU's features (Linux's /proc/cpuinfo flags), so a change to any of them leaves it unused (numba then serves, and
-the next `build` makes a new one). With a NUMBA_ setting in the environment besides
+numpy's versions and the CPU's features (Linux's /proc/cpuinfo flags), so a change to any
+of them leaves it unused (numba then serves, and the next `build` makes a new one). With a NUMBA_ setting in the environment besides
 NUMBA_CACHE_DIR (NUMBA_DISABLE_JIT, NUMBA_OPT, ...) or ZENPLAN_KERNEL_LIBRARY=0, or on a
 system without /proc/cpuinfo, there is no library: numba serves.
 
@@ -28,7 +28,6 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
-import importlib
 import importlib.machinery
 import importlib.metadata
 import importlib.util
@@ -54,6 +53,7 @@ KEY_SOURCES = KERNEL_MODULES + ("zenplan.dynamics.options", "zenplan.worlds.mode
 # _releasing_the_gil); a kernel with any other is left to numba
 BUILT_OPTIONS = {"cache", "nogil"}
 _FORMAT = b"zenplan-kernel-library-1"
+_NAME = "zenplan_kernels_"          # the library module's name, before its key
 
 
 def export_name(kernel) -> str:
@@ -96,26 +96,29 @@ def key() -> str | None:
     return h.hexdigest()[:24]
 
 
-def _path(digest: str) -> Path:
-    """Where the library of key `digest` lives: the zenplan cache's kernels/ folder."""
+def _path() -> Path | None:
+    """Where this process's library lives (the zenplan cache's kernels/ folder, the name
+    carrying `key`), or None when it may use none (`enabled`, `key`)."""
     from zenplan.collision.disk_cache import cache_dir
 
+    digest = key() if enabled() else None
+    if digest is None:
+        return None
     suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
-    return cache_dir() / "kernels" / f"zenplan_kernels_{digest}{suffix}"
+    return cache_dir() / "kernels" / f"{_NAME}{digest}{suffix}"
+
+
+def _module_name(path: Path) -> str:
+    return path.name.split(".", 1)[0]
 
 
 def load():
     """The library's module, or None when there is none for this machine and these sources
     (or it cannot be loaded)."""
-    if not enabled():
+    path = _path()
+    if path is None or not path.is_file():
         return None
-    digest = key()
-    if digest is None:
-        return None
-    path = _path(digest)
-    if not path.is_file():
-        return None
-    name = f"zenplan_kernels_{digest}"
+    name = _module_name(path)
     try:
         loader = importlib.machinery.ExtensionFileLoader(name, str(path))
         spec = importlib.util.spec_from_file_location(name, path, loader=loader)
@@ -129,19 +132,16 @@ def load():
 
 def exists() -> bool:
     """Whether this process would find a library (`load`) without loading it."""
-    digest = key() if enabled() else None
-    return digest is not None and _path(digest).is_file()
+    path = _path()
+    return path is not None and path.is_file()
 
 
 def build() -> Path | None:
     """Compile every kernel that has been compiled by numba in this process (each with its
     one signature) into the library, unless it exists; its path, or None when no library can
     be built here (no C compiler, say: numba serves). Imports numba (zenplan.jit.use_numba)."""
-    digest = key() if enabled() else None
-    if digest is None:
-        return None
-    path = _path(digest)
-    if path.is_file():
+    path = _path()
+    if path is None or path.is_file():
         return path
     import fcntl
     import warnings
@@ -149,8 +149,6 @@ def build() -> Path | None:
     from zenplan import compiling, jit
 
     jit.use_numba()
-    for name in KERNEL_MODULES:
-        importlib.import_module(name)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         lock = open(path.parent / ".build.lock", "w")
@@ -164,7 +162,7 @@ def build() -> Path | None:
         warnings.simplefilter("ignore")     # numba.pycc is "pending deprecation"
         from numba.pycc import CC
 
-        name = f"zenplan_kernels_{digest}"
+        name = _module_name(path)
         with tempfile.TemporaryDirectory(prefix="zenplan-kernels-") as build_dir:
             cc = CC(name)
             cc.output_dir = build_dir
