@@ -60,10 +60,17 @@ def _new_coal_geometry(shape: Shape):
     return None
 
 
+# per mesh shape, for as long as it lives: `reach`, which every checker of a robot (one per
+# world) asks of each of its meshes (1.8 ms a world for a UR5 with a 43k-triangle hand)
+_MESH_REACH: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def reach(shape: Shape) -> float:
     """Radius of a sphere about a shape's origin that contains it."""
     if shape.kind == "mesh":
-        return float(np.linalg.norm(np.asarray(shape.vertices), axis=1).max())
+        if shape not in _MESH_REACH:
+            _MESH_REACH[shape] = float(np.linalg.norm(np.asarray(shape.vertices), axis=1).max())
+        return _MESH_REACH[shape]
     if shape.kind == "box":
         return float(np.linalg.norm(shape.size) / 2)
     if shape.kind == "sphere":
