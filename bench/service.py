@@ -1,11 +1,14 @@
 """Service figures: round trip of a small planning request over Zenoh against the same
 request in-process, and throughput of a batch with 1 and 2 worker processes.
 
-Usage: python bench/service.py [--requests 30] [--batch 40]
+Usage: python bench/service.py [--requests 30] [--batch 40] [--mbm ../shared/mbm --problems 20]
 
 The request is planar2r_wall start -> goal (seeded); the server is a `zenplan serve`
 subprocess on a loopback port. Figures are medians (latency) and requests per second over a
-batch sent with up to 8 in flight.
+batch sent with up to 8 in flight. With --mbm, also the first --problems Panda box problems
+of MotionBenchMaker, each asked in-process and over Zenoh (`zenplan.Client.ask`: the answer
+decoded as a client gets it) three times alternately: the median of each problem's added
+time (its median over Zenoh less its median in-process) and the answers' median size.
 """
 
 from __future__ import annotations
@@ -27,17 +30,20 @@ import zenoh
 ROOT = Path(__file__).resolve().parents[1]
 
 from zenplan.pipeline import run
+from zenplan.service.client import Client
 from zenplan.service.transport import session_config
+from zenplan.tools.problems import load_problems
 
 REQUEST = {"world": "planar2r_wall", "start": "start", "goal": "goal", "planner": {"seed": 5}}
 
 
-def serve(workers: int) -> tuple[subprocess.Popen, str]:
+def serve(workers: int, world_dirs: tuple[Path, ...] = ()) -> tuple[subprocess.Popen, str]:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         endpoint = f"tcp/127.0.0.1:{s.getsockname()[1]}"
+    dirs = [arg for d in world_dirs for arg in ("--world-dir", str(d))]
     process = subprocess.Popen([sys.executable, "-m", "zenplan.cli", "serve", "--listen", endpoint,
-                                "--workers", str(workers)], stderr=subprocess.PIPE, text=True,
+                                "--workers", str(workers), *dirs], stderr=subprocess.PIPE, text=True,
                                cwd=ROOT)
     while "zenplan serving" not in (line := process.stderr.readline()):
         if not line:
@@ -51,11 +57,48 @@ def ask(session, payload: bytes) -> dict:
     return json.loads(replies[0].ok.payload.to_bytes())
 
 
+def mbm_round_trips(mbm: Path, count: int) -> str:
+    """In-process against over Zenoh, on the first `count` Panda box problems (module doc)."""
+    problems = load_problems([str(mbm / "problems" / "box_panda")], urdf=str(mbm / "panda" / "panda.urdf"),
+                             srdf=str(mbm / "panda" / "panda.srdf"))[:count]
+    bodies = [json.dumps(p.request).encode() for p in problems]
+    run(bodies[0])      # warm this process
+    process, endpoint = serve(1, (mbm,))
+    added, local_ms, sizes = [], [], []
+    try:
+        with Client(endpoint) as client:
+            time.sleep(0.3)
+            client.ask("plan", bodies[0])
+            for body in bodies:
+                here, there = [], []
+                for _ in range(3):
+                    t0 = time.perf_counter()
+                    assert run(body).ok
+                    here.append((time.perf_counter() - t0) * 1e3)
+                    t0 = time.perf_counter()
+                    assert client.ask("plan", body)["status"] == "SUCCESS"
+                    there.append((time.perf_counter() - t0) * 1e3)
+                local_ms.append(statistics.median(here))
+                added.append(statistics.median(there) - statistics.median(here))
+                sizes.append(len(run(body).to_json()) / 1e3)
+    finally:
+        process.terminate()
+        process.wait()
+    return (f"round trip, {len(bodies)} Panda box problems: in-process median "
+            f"{statistics.median(local_ms):.1f} ms; Zenoh, the worker hand-off and the answer's "
+            f"encoding and decoding add {statistics.median(added):.1f} ms median "
+            f"(p95 {np.percentile(added, 95):.1f}) to answers of {statistics.median(sizes):.0f} kB")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--requests", type=int, default=30, help="round trips measured")
     parser.add_argument("--batch", type=int, default=40, help="requests per throughput batch")
+    parser.add_argument("--mbm", type=Path, help="MotionBenchMaker folder (panda/, problems/)")
+    parser.add_argument("--problems", type=int, default=20, help="Panda box problems with --mbm")
     args = parser.parse_args(argv)
+    if args.mbm is not None:
+        print(mbm_round_trips(args.mbm, args.problems), flush=True)
     payload = json.dumps(REQUEST).encode()
     run(payload)   # warm this process
     local = []

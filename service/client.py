@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import time
 
+from zenplan import jsonio
 from zenplan.errors import ServiceError, Status
 from zenplan.service.retry import Backoff
 from zenplan.service.transport import DEFAULT_ENDPOINT, DEFAULT_PREFIX, PLAN_KEY, session_config
@@ -101,7 +102,7 @@ class Client:
             body = request(payload, connect=self.connect, timeout=self.timeout,
                            session=self.session, key=key)
             try:
-                answer = json.loads(body)
+                answer = jsonio.loads(body)
             except ValueError:
                 raise ServiceError(f"the reply on {key} is not JSON: {body[:200]!r}") from None
             if not isinstance(answer, dict) or answer.get("status") != Status.OVERLOADED.value:

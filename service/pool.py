@@ -12,7 +12,8 @@ replies (Zenoh queries cannot cross processes).
 
 Workers are started with the "spawn" method (the parent has Zenoh and numba threads, which
 fork would copy in a broken state). Parent and workers exchange raw bytes and JSON text over
-one pipe per worker; nothing is unpickled on either side.
+one pipe per worker; nothing is unpickled on either side. An answer is the worker's JSON
+text, passed on undecoded (service.answer.Answer).
 
 One supervisor thread owns the workers: it hands waiting requests to idle workers, reads
 their answers, notices dead workers (process sentinels) and requests past their deadline
@@ -47,6 +48,7 @@ from zenplan.budget import planning_seconds
 from zenplan.errors import STATUS_CODES, InvalidRequest, MoveItCode, Status
 from zenplan.planner.options import PlannerOptions
 from zenplan.request import MAX_REQUEST_BYTES, deadline_of, request_id_of
+from zenplan.service.answer import Answer
 
 log = logging.getLogger("zenplan.pool")
 
@@ -324,8 +326,10 @@ class WorkerPool:
         self._handle(worker, text)
 
     def _handle(self, worker: _Worker, text: bytes) -> None:
+        # a message is one line of JSON, and after an answer's header line its text
+        header, _, answer_text = text.partition(b"\n")
         try:
-            message = json.loads(text)
+            message = json.loads(header)
         except (ValueError, RecursionError) as e:
             message = {"n": worker.job.number if worker.job else None,
                        "answer": _service_error(Status.INTERNAL_ERROR, f"worker process "
@@ -356,7 +360,16 @@ class WorkerPool:
                         job.deadline = now + work
                 return
             job, worker.job = worker.job, None
-            self._finish(job, message["answer"])
+            summary = message.get("summary")
+            if isinstance(message.get("answer"), Answer):       # the unreadable one above
+                answer = message["answer"]
+            elif isinstance(summary, dict) and answer_text.lstrip().startswith(b"{"):
+                answer = Answer(answer_text, summary)
+            else:
+                answer = _service_error(Status.INTERNAL_ERROR, f"worker process "
+                                        f"{worker.process.pid} sent an answer without its "
+                                        f"summary or text", job.payload)
+            self._finish(job, answer)
 
     def _lost(self, worker: _Worker) -> None:
         """The worker's process exited: take any answer it sent last, answer its request
@@ -412,7 +425,7 @@ class WorkerPool:
             if worker is None and now >= self._restart_at[slot]:
                 self._start(slot)
 
-    def _finish(self, job: _Job, answer: dict) -> None:
+    def _finish(self, job: _Job, answer: Answer) -> None:
         if job.answered:
             return
         job.answered = True
@@ -505,11 +518,12 @@ def _own_deadline(request) -> float | None:
 
 
 def _service_error(status: Status, message: str, payload: bytes | None = None, *,
-                   code: MoveItCode | None = None) -> dict:
+                   code: MoveItCode | None = None) -> Answer:
     """An answer the pool itself gives (the worker gave none)."""
-    return {"id": None if payload is None else request_id_of(payload), "status": status.value,
-            "error_code": int(STATUS_CODES[status] if code is None else code),
-            "stage": "service", "message": message}
+    return Answer.of({"id": None if payload is None else request_id_of(payload),
+                      "status": status.value,
+                      "error_code": int(STATUS_CODES[status] if code is None else code),
+                      "stage": "service", "message": message})
 
 
 @contextlib.contextmanager
@@ -528,8 +542,9 @@ def _worker_main(conn: connection.Connection, warm: tuple[str, ...],
     """Serve requests from the parent until it sends _STOP or goes away; spare_core: whether
     a simulation may take a second core (dynamics.two_halves.spare_core).
 
-    Receives b"<number> <kind>\\n" + payload; sends JSON text {"n": number, "answer": {...}}
-    (first {"ready": true, "warm": {world: null or the error}}, once the imports are done)."""
+    Receives b"<number> <kind>\\n" + payload; sends JSON text {"n": number, "summary": {...}},
+    a newline and the answer's JSON text (first {"ready": true, "warm": {world: null or the
+    error}}, once the imports are done)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent handles shutdown
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     from zenplan.dynamics import two_halves
@@ -555,8 +570,9 @@ def _worker_main(conn: connection.Connection, warm: tuple[str, ...],
             conn.send_bytes(json.dumps({"n": n, "work_s": seconds, "stage": stage}).encode())
 
         try:
-            text = json.dumps({"n": n, "answer": answer(kind, payload, on_work)})
-            conn.send_bytes(text.encode())
+            done = answer(kind, payload, on_work)
+            conn.send_bytes(json.dumps({"n": n, "summary": done.summary}).encode() + b"\n"
+                            + done.text)
         except OSError:
             _exit()
 

@@ -26,9 +26,11 @@ from pathlib import Path
 
 import zenoh
 
+from zenplan import jsonio
 from zenplan.errors import STATUS_CODES, Status
 from zenplan.policy import WORLD_DIRS_ENV
 from zenplan.provenance import versions
+from zenplan.service.answer import Answer
 from zenplan.service.transport import DEFAULT_PREFIX, session_config
 from zenplan.service.worker import settle, warm_worlds
 from zenplan.worlds.builtin import builtin_worlds
@@ -130,15 +132,15 @@ class PlanningServer:
             payload = query.payload.to_bytes() if query.payload is not None else b""
             t0 = time.perf_counter()
 
-            def done(answer: dict) -> None:
-                if kind == "plan":
-                    answer["served_by"] = self.id
+            def done(answer: Answer) -> None:
                 self.served += 1
-                self._reply(query, answer)
-                log.info(json.dumps({"server": self.id, "key": kind, "id": answer.get("id"),
-                                     "status": answer.get("status"), "stage": answer.get("stage"),
+                self._send(query, answer.with_field("served_by", self.id) if kind == "plan"
+                           else answer.text)
+                summary = answer.summary
+                log.info(json.dumps({"server": self.id, "key": kind, "id": summary.get("id"),
+                                     "status": summary.get("status"), "stage": summary.get("stage"),
                                      "wall_ms": round((time.perf_counter() - t0) * 1e3, 1),
-                                     "timings_ms": answer.get("timings_ms")}))
+                                     "timings_ms": summary.get("timings_ms")}))
 
             if not self.pool.submit(kind, payload, done):
                 self._reply(query, {"id": None, "status": OVERLOADED, "stage": "service",
@@ -150,9 +152,12 @@ class PlanningServer:
         return callback
 
     def _reply(self, query: zenoh.Query, answer: dict) -> None:
+        self._send(query, jsonio.dumps(answer))
+
+    def _send(self, query: zenoh.Query, text: bytes) -> None:
         with query:
             try:
-                query.reply(query.key_expr, json.dumps(answer).encode())
+                query.reply(query.key_expr, text)
             except zenoh.ZError:
                 log.warning("could not reply to a query (client gone?)")
 

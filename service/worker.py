@@ -1,27 +1,29 @@
 """What a planning worker does, in a worker process or the server's own thread: warm its
-caches, settle, and answer one query's bytes (JSON-ready, never raises)."""
+caches, settle, and answer one query's bytes (its JSON text, never raises)."""
 
 from __future__ import annotations
 
 import logging
 
+from zenplan.service.answer import Answer
+
 log = logging.getLogger("zenplan.worker")
 
 
-def answer(kind: str, payload: bytes, on_work=None) -> dict:
-    """The pipeline's answer (kind "plan") or the start/goal check (kind "check"); on_work:
-    see `pipeline.run`."""
+def answer(kind: str, payload: bytes, on_work=None) -> Answer:
+    """The pipeline's answer (kind "plan") or the start/goal check (kind "check"), encoded
+    here (service.answer); on_work: see `pipeline.run`."""
     from zenplan import pipeline
     from zenplan.check import check
     from zenplan.request import request_id_of
 
     try:
-        return (pipeline.run(payload, on_work=on_work).to_dict() if kind == "plan"
-                else check(payload))
+        return Answer.of(pipeline.run(payload, on_work=on_work).to_dict(lists=False)
+                         if kind == "plan" else check(payload))
     except Exception as e:  # noqa: BLE001 - run() and check() answer errors themselves; belt and braces
         log.exception("failed to answer a query")
-        return {"id": request_id_of(payload), "status": "INTERNAL_ERROR", "stage": "service",
-                "message": f"internal error: {type(e).__name__}: {e}"}
+        return Answer.of({"id": request_id_of(payload), "status": "INTERNAL_ERROR",
+                          "stage": "service", "message": f"internal error: {type(e).__name__}: {e}"})
 
 
 def warm_worlds(names) -> dict[str, str | None]:

@@ -109,8 +109,9 @@ def test_resume_cuts_an_unfinished_last_line(tmp_path):
     f.write({"problem": "c"})
     f.close()
     assert f.done == {"a"}
-    assert out.read_text() == ('{"problem": "a", "status": "SUCCESS"}\nnot a result\n'
-                               '{"problem": "c"}\n')
+    kept, rest = out.read_text().split("not a result\n")
+    assert kept == '{"problem": "a", "status": "SUCCESS"}\n'     # the lines before, as they were
+    assert rest.endswith("\n") and rest.count("\n") == 1 and json.loads(rest) == {"problem": "c"}
 
 
 @pytest.mark.slow

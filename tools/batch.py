@@ -35,6 +35,7 @@ from typing import TextIO
 
 import numpy as np
 
+from zenplan import jsonio
 from zenplan.errors import InvalidRequest, MoveItCode, Status, ZenplanError
 from zenplan.request import request_id_of
 from zenplan.response import STAGES
@@ -141,7 +142,7 @@ class ResultFile:
         return done
 
     def write(self, result: dict) -> None:
-        self._file.write(json.dumps(result) + "\n")
+        self._file.write(jsonio.dumps(result).decode() + "\n")
         self._file.flush()
 
     def close(self) -> None:
@@ -205,6 +206,7 @@ def _run_local(todo: list[Problem], jobs: int,
     loaded (spawned ones spent ~3 s each on that before their first answer, which cost a
     sixth of the second job's throughput on 100 problems)."""
     def done(problem, out, wall_ms):
+        out = dict(out)          # the Answer decoded: the result line adds to it
         out.setdefault("served_by", LOCAL_SERVER)
         record(problem, out, {"attempts": 1, "wall_ms": round(wall_ms, 3)})
 
@@ -491,7 +493,7 @@ def _outcome(replies: list[tuple[bytes | None, str | None]],
             return None, Failure.TIMEOUT, f"no answer within {timeout:g} s"
         return None, Failure.ERROR, f"error reply: {error[:200]}"
     try:
-        answer = json.loads(body)
+        answer = jsonio.loads(body)
     except ValueError:
         return None, Failure.ERROR, f"reply is not JSON: {body[:100]!r}"
     if not isinstance(answer, dict):

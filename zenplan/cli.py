@@ -108,19 +108,22 @@ def summary(response: dict) -> str:
     return "\n".join(lines)
 
 
-def _print_response(response: dict, to_dict: bool) -> int:
-    print(json.dumps(response) if to_dict else summary(response))
+def _print_response(response: dict, as_json: bool) -> int:
+    from zenplan import jsonio
+
+    print(jsonio.dumps(response).decode() if as_json else summary(response))
     return 0 if response.get("status") == "SUCCESS" else 1
 
 
 def cmd_plan(args) -> int:
     from zenplan import pipeline
 
-    response = pipeline.run(_build_request(args)).to_dict()
+    response = pipeline.run(_build_request(args)).to_dict(lists=False)
     return _print_response(response, args.json)
 
 
 def cmd_check(args) -> int:
+    from zenplan import jsonio
     from zenplan.check import check, summary
     from zenplan.errors import ZenplanError
     from zenplan.tools.problems import iter_problems
@@ -133,7 +136,7 @@ def cmd_check(args) -> int:
     for problem in problems:
         result = check(problem)
         failures += result["status"] != "SUCCESS"
-        print(json.dumps(result) if args.json else summary(result), flush=True)
+        print(jsonio.dumps(result).decode() if args.json else summary(result), flush=True)
     if not args.json:
         print(f"{len(problems) - failures} of {len(problems)} problems have a valid start and goal")
     return 0 if failures == 0 else 1
@@ -163,6 +166,7 @@ def cmd_batch(args) -> int:
 
 
 def cmd_request(args) -> int:
+    from zenplan import jsonio
     from zenplan.service.client import ServiceError, request
 
     try:
@@ -175,7 +179,7 @@ def cmd_request(args) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     try:
-        response = json.loads(body)
+        response = jsonio.loads(body)
     except ValueError:
         print(f"error: the server's reply is not JSON: {body[:200]!r}", file=sys.stderr)
         return 1

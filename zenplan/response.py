@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from zenplan import jsonio
 from zenplan.collision.layer_stats import LAYERS
 from zenplan.errors import STATUS_CODES, MoveItCode, Status
 from zenplan.options import option, validate
@@ -63,9 +64,12 @@ class Response:
     def ok(self) -> bool:
         return self.status is Status.SUCCESS
 
-    def to_dict(self) -> dict:
+    def to_dict(self, *, lists: bool = True) -> dict:
         """Plain JSON-ready dict; keys with no value are left out, except the always-present
-        ones (id, status, message, error_code, timings_ms)."""
+        ones (id, status, message, error_code, timings_ms). With lists=False the arrays
+        (path, trajectory, tracking's) stay C-contiguous numpy arrays, as zenplan.jsonio
+        writes them."""
+        arrays = _plain if lists else _contiguous
         out = {"id": self.id, "status": self.status.value, "message": self.message,
                "error_code": int(self.error_code if self.error_code is not None
                                  else STATUS_CODES[self.status])}
@@ -75,11 +79,11 @@ class Response:
             "detail": None if self.field is None else {"field": self.field},
             "seed": self.seed,
             "joint_names": self.joint_names,
-            "path": None if self.path is None else self.path.tolist(),
+            "path": None if self.path is None else arrays(np.asarray(self.path)),
             "trajectory": None if self.trajectory is None else
-            {k: np.asarray(v).tolist() for k, v in self.trajectory.items()},
+            {k: arrays(np.asarray(v)) for k, v in self.trajectory.items()},
             "feasibility": self.feasibility,
-            "tracking": None if self.tracking is None else _plain(self.tracking),
+            "tracking": None if self.tracking is None else arrays(self.tracking),
             "planner_stats": self.planner_stats,
             "limits": self.limits,
             "verification": self.verification,
@@ -92,6 +96,11 @@ class Response:
         out.update({k: v for k, v in optional.items() if v is not None})
         out["timings_ms"] = {k: round(v, 3) for k, v in self.timings_ms.items()}
         return out
+
+    def to_json(self) -> bytes:
+        """`to_dict`'s JSON text (UTF-8), its arrays written straight from numpy
+        (zenplan.jsonio)."""
+        return jsonio.dumps(self.to_dict(lists=False))
 
     @classmethod
     def from_dict(cls, data: dict) -> "Response":
@@ -127,6 +136,13 @@ def _plain(value):
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}
     return value.tolist() if isinstance(value, np.ndarray) else value
+
+
+def _contiguous(value):
+    """Arrays inside nested dicts as C-contiguous arrays (as orjson writes them)."""
+    if isinstance(value, dict):
+        return {k: _contiguous(v) for k, v in value.items()}
+    return np.ascontiguousarray(value) if isinstance(value, np.ndarray) else value
 
 
 # ------------------------------------------------------------------------------ JSON Schema
