@@ -216,3 +216,26 @@ def test_primitive_types_as_ros2_integers(tmp_path):
                                                     "srdf": str(PANDA / "panda.srdf"),
                                                     "moveit_scene": str(cone)}})
     assert response.status is Status.INVALID_REQUEST and "cone" in response.message.lower()
+
+
+def test_a_scene_rewritten_at_the_same_path_is_read_again(tmp_path):
+    """A server keeps loaded worlds; a scene file changed since must not be planned in as it
+    was (the answer's world_hash already follows the file's content)."""
+    import os
+
+    from zenplan.pipeline import load_problem
+    from zenplan.request import parse_request
+
+    scene = yaml.safe_load((MBM / "problems" / "box_panda" / "scene0001.yaml").read_text())
+    path = tmp_path / "scene.yaml"
+    path.write_text(yaml.safe_dump(scene))
+    request = _request(tmp_path)
+    request["world"]["moveit_scene"] = str(path)
+    first = load_problem(parse_request(request)).world
+    assert load_problem(parse_request(request)).world is first       # cached while unchanged
+    scene["world"]["collision_objects"] = scene["world"]["collision_objects"][:2]
+    path.write_text(yaml.safe_dump(scene))
+    stat = path.stat()
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 1_000_000))   # a coarse clock
+    again = load_problem(parse_request(request)).world
+    assert len(first.obstacles) > 2 and len(again.obstacles) == 2

@@ -8,6 +8,7 @@ joint `goal_constraints`, `group_name`, `allowed_planning_time`.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -181,8 +182,21 @@ def _quaternion_of(pose: np.ndarray) -> np.ndarray:
     return np.array([q.x, q.y, q.z, q.w])
 
 
+def file_stamp(path: str | Path | None) -> tuple[int, int] | None:
+    """(mtime_ns, size) of a file (None when there is none): part of the key of every cache
+    of what is read from it, so that a file rewritten at the same path is read again."""
+    if path is None:
+        return None
+    try:
+        stat = os.stat(path)
+    except OSError:
+        return None
+    return stat.st_mtime_ns, stat.st_size
+
+
 @lru_cache(maxsize=16)
-def _robot(urdf: str, srdf: str | None, group: str | None, locked: tuple) -> Robot:
+def _robot(urdf: str, srdf: str | None, group: str | None, locked: tuple,
+           _stamps: tuple) -> Robot:
     return load_robot(Path(urdf), srdf=load_srdf(Path(srdf)) if srdf else None, group=group,
                       joint_values=dict(locked))
 
@@ -198,13 +212,14 @@ def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None
     values = _joint_state(data.get("robot_state"), f"{scene}: robot_state")
     values.update(joint_values or {})
     urdf_key, srdf_key = str(Path(urdf).resolve()), str(Path(srdf).resolve()) if srdf else None
-    robot = _robot(urdf_key, srdf_key, group, ())
+    stamps = (file_stamp(urdf_key), file_stamp(srdf_key))
+    robot = _robot(urdf_key, srdf_key, group, (), stamps)
     if group is not None:
         # lock the joints outside the group at the state's values
-        full = _robot(urdf_key, srdf_key, None, ())
+        full = _robot(urdf_key, srdf_key, None, (), stamps)
         locked = tuple(sorted((k, v) for k, v in values.items()
                               if k in full.joint_names and k not in robot.joint_names))
-        robot = _robot(urdf_key, srdf_key, group, locked)
+        robot = _robot(urdf_key, srdf_key, group, locked, stamps)
     obstacles = []
     for i, obj in enumerate(((data.get("world") or {}).get("collision_objects")) or []):
         obstacles += _collision_object(obj, f"{scene}: world.collision_objects[{i}]")
