@@ -46,6 +46,15 @@ log = logging.getLogger("zenplan.collision")
 
 # spheres per group of the sphere layer's link -> group -> sphere hierarchy
 GROUP_SIZE = 6
+# m: min_clearance's sphere bounds descend to a link's spheres only where its bounding
+# sphere comes this close to the obstacle or the other link; farther, that sphere's gap is
+# the bound. The answer is exact either way (every bound is a valid one): this sets only
+# how much work the far pairs get, and a clearance above it costs a few more hull bounds.
+# On the verification states of 45 shared Panda problems min_clearance took 0.38x the time
+# (1.6 against 4.2 ms), the Kinova's box 0.52x, the UR5's 0.86x (its exact distances of
+# fine meshes are most of it), the built-in worlds 0.83x; the same answers, the same exact
+# queries. 0.05 and 0.2 m did about as well (the far obstacles are most of the saving)
+CLEARANCE_REFINE_BELOW = 0.1
 # an edge piece is given to the exact layer when its largest joint step is below this (rad)
 SPHERE_MIN_STEP = 0.005
 # early rejection tries the exact check at no more than this many piece centres
@@ -1069,7 +1078,8 @@ class CollisionChecker:
         and (N, checked pairs) lower bounds (m) from the spheres."""
         world = np.empty((len(states), len(self.bodies), len(self._sphere_order)))
         pairs = np.empty((len(states), len(self.checked_pairs)))
-        fast.clearance_bounds(np.ascontiguousarray(states, dtype=float), *self._args, world, pairs)
+        fast.clearance_bounds(np.ascontiguousarray(states, dtype=float), *self._args,
+                              CLEARANCE_REFINE_BELOW, world, pairs)
         return world, pairs
 
     def _hull_world(self, k: int, o: int) -> float:

@@ -1335,7 +1335,7 @@ def state_check(Q, lower, upper, floats, ints, flags):
 
 
 @njit(cache=True)
-def clearance_bounds(Q, floats, ints, world, pairs_out):
+def clearance_bounds(Q, floats, ints, refine_below, world, pairs_out):
     """Lower bounds from the spheres on clearances at each state Q[i] (N, dof):
     world[i, l, o] (m) from link l to sphere-layer obstacle o (its bounding shape, padding
     included: a bound on the padded clearance; inf where skip[l, o]), pairs_out[i, p] between
@@ -1343,7 +1343,10 @@ def clearance_bounds(Q, floats, ints, world, pairs_out):
     gap from a sphere to the obstacle (or to a sphere of the other link) bounds the
     geometry's; a group whose sphere is farther than the least found so far is skipped, and
     a link without spheres stands in with its bounding sphere (CollisionChecker.min_clearance's
-    branch and bound)."""
+    branch and bound). Where the link's bounding sphere (both links', for a pair) is
+    `refine_below` m or more away, its gap is the bound, the spheres not asked: a caller
+    that needs bounds only below that value (every bound is valid either way) saves the
+    descent for the far obstacles, most of them."""
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
     l_joint, l_local, l_radius, l_gfirst, l_glast = _fields(
         floats, ints, "l_joint l_local l_radius l_gfirst l_glast")
@@ -1370,9 +1373,10 @@ def clearance_bounds(Q, floats, ints, world, pairs_out):
                 if skip[l, o]:
                     world[i, l, o] = np.inf
                     continue
-                if l_glast[l] == l_gfirst[l]:        # no spheres: its bounding sphere
-                    world[i, l, o] = _obstacle_gap(lcenters[l], o, B, C, box_c, box_r, box_h,
-                                                   cap_a, cap_b, cap_r, hs_n, hs_d) - l_radius[l]
+                whole = _obstacle_gap(lcenters[l], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
+                                      cap_r, hs_n, hs_d) - l_radius[l]
+                if l_glast[l] == l_gfirst[l] or whole >= refine_below:
+                    world[i, l, o] = whole           # no spheres, or far: its bounding sphere
                     continue
                 least = np.inf
                 for g in range(l_gfirst[l], l_glast[l]):
@@ -1385,8 +1389,9 @@ def clearance_bounds(Q, floats, ints, world, pairs_out):
                 world[i, l, o] = least
         for p in range(P):
             la, lb = pairs[p, 0], pairs[p, 1]
-            if l_glast[la] == l_gfirst[la] or l_glast[lb] == l_gfirst[lb]:
-                pairs_out[i, p] = _dist(lcenters[la], lcenters[lb]) - l_radius[la] - l_radius[lb]
+            whole = _dist(lcenters[la], lcenters[lb]) - l_radius[la] - l_radius[lb]
+            if l_glast[la] == l_gfirst[la] or l_glast[lb] == l_gfirst[lb] or whole >= refine_below:
+                pairs_out[i, p] = whole
             else:
                 pairs_out[i, p] = _sphere_gap(la, lb, l_gfirst, l_glast, g_first, g_last, gcenters,
                                               g_radius, centers, s_radius, np.inf)

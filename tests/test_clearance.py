@@ -170,3 +170,25 @@ def test_branch_and_bound_clearance_is_the_exhaustive_minimum(world_name, monkey
     # while a first use's background compiler is on the spheres' bounds: the same answer
     monkeypatch.setattr(compiling, "ready", lambda part: part != "clearance")
     assert checker.min_clearance(np.array(states)) == (best, where)
+
+
+def test_far_pairs_keep_their_bounding_spheres_gap(monkeypatch):
+    """min_clearance's sphere bounds stop at the links' bounding spheres beyond
+    CLEARANCE_REFINE_BELOW: each such bound is the bounding spheres' gap, no higher than the
+    spheres' own, and every nearer bound is the spheres' own."""
+    from zenplan.collision import checker as checker_module
+
+    world, _ = _world("arm7_table")
+    checker = CollisionChecker(world)
+    rng = np.random.default_rng(5)
+    states = rng.uniform(world.robot.lower, world.robot.upper, (40, world.robot.dof))
+    coarse = checker._sphere_bounds(states)
+    refine_below = checker_module.CLEARANCE_REFINE_BELOW
+    monkeypatch.setattr(checker_module, "CLEARANCE_REFINE_BELOW", np.inf)
+    fine = checker._sphere_bounds(states)
+    far = 0
+    for c, f in zip(coarse, fine):
+        assert (c <= f).all()
+        assert (c[c < refine_below] == f[c < refine_below]).all()
+        far += int((c < f).sum())
+    assert far > 0                       # some pairs were far, and kept the coarser bound
