@@ -49,7 +49,10 @@ def _finite(obj) -> bool:
     if isinstance(obj, dict):
         return all(_finite(v) for v in obj.values())
     if isinstance(obj, (list, tuple)):
-        return all(_finite(v) for v in obj)
+        try:
+            return all(map(math.isfinite, obj))      # numbers only: one loop in C
+        except TypeError:                            # lists, dicts, strings, None inside
+            return all(_finite(v) for v in obj)
     if isinstance(obj, np.ndarray) and obj.dtype.kind in "fc":
         return bool(np.isfinite(obj).all())
     return True
