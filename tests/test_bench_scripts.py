@@ -41,6 +41,11 @@ def test_ab_compares_two_variants_problem_by_problem():
     assert "| planar2r_wall | A {} |" in out and '| planar2r_wall | B {"planner"' in out
 
 
+def test_clearance_replays_verifications_calls_both_ways():
+    out = bench("clearance.py", "--worlds", "arm7_table", "--runs", "2", "--mbm", "", "--rounds", "1")
+    assert "| arm7_table | 2 |" in out and "stopped at 0.1 m" in out
+
+
 def test_dynamics_times_the_kernels_against_pinocchio():
     out = bench("dynamics.py", "--repeats", "1", "--seeds", "1", "--mbm", "")
     assert "| arm7_table/seed1 | 7 |" in out and "| median |" in out
@@ -77,6 +82,12 @@ def test_planners_and_the_prm_roadmap_figure():
 def test_service_round_trip_and_throughput():
     out = bench("service.py", "--requests", "2", "--batch", "4")
     assert "round trip" in out and "throughput" in out
+
+
+@pytest.mark.mbm
+def test_service_round_trip_of_a_panda_answer():
+    out = bench("service.py", "--requests", "1", "--batch", "2", "--mbm", str(MBM), "--problems", "1")
+    assert "round trip, 1 Panda box problems" in out and " kB" in out
 
 
 @pytest.mark.skipif(importlib.util.find_spec("roboplan") is None,
