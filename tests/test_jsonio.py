@@ -39,3 +39,9 @@ def test_a_field_added_to_an_answer_replaces_its_own():
     assert json.loads(answer.with_field("served_by", "here")) == {
         "id": "r", "status": "SUCCESS", "served_by": "here", "t": [0.0, 1.0]}
     assert json.loads(Answer(b" {} ", {}).with_field("served_by", "here")) == {"served_by": "here"}
+
+
+def test_integers_beyond_64_bits_are_written_as_pythons_json_writes_them():
+    value = {"n": 10**30, "l": [10**400, 1.5]}
+    assert jsonio.dumps(value) == json.dumps(value).encode()
+    assert jsonio.loads(jsonio.dumps(value)) == value

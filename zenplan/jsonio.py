@@ -46,12 +46,14 @@ def _finite(obj) -> bool:
     """Whether no float inside obj is NaN or infinite."""
     if isinstance(obj, (float, np.floating)):
         return math.isfinite(obj)
+    if isinstance(obj, int):
+        return True
     if isinstance(obj, dict):
         return all(_finite(v) for v in obj.values())
     if isinstance(obj, (list, tuple)):
         try:
             return all(map(math.isfinite, obj))      # numbers only: one loop in C
-        except TypeError:                            # lists, dicts, strings, None inside
+        except (TypeError, OverflowError):          # lists, dicts, str, None, huge ints
             return all(_finite(v) for v in obj)
     if isinstance(obj, np.ndarray) and obj.dtype.kind in "fc":
         return bool(np.isfinite(obj).all())
