@@ -328,13 +328,12 @@ class WorkerPool:
     def _handle(self, worker: _Worker, text: bytes) -> None:
         # a message is one line of JSON, and after an answer's header line its text
         header, _, answer_text = text.partition(b"\n")
+        unreadable = None
         try:
             message = json.loads(header)
         except (ValueError, RecursionError) as e:
-            message = {"n": worker.job.number if worker.job else None,
-                       "answer": _service_error(Status.INTERNAL_ERROR, f"worker process "
-                                                f"{worker.process.pid} sent an unreadable "
-                                                f"answer: {e}")}
+            unreadable = f"worker process {worker.process.pid} sent an unreadable answer: {e}"
+            message = {"n": worker.job.number if worker.job else None}
         if not isinstance(message, dict):
             message = {}
         if message.get("ready"):
@@ -361,8 +360,8 @@ class WorkerPool:
                 return
             job, worker.job = worker.job, None
             summary = message.get("summary")
-            if isinstance(message.get("answer"), Answer):       # the unreadable one above
-                answer = message["answer"]
+            if unreadable is not None:
+                answer = _service_error(Status.INTERNAL_ERROR, unreadable)
             elif isinstance(summary, dict) and answer_text.lstrip().startswith(b"{"):
                 answer = Answer(answer_text, summary)
             else:

@@ -182,7 +182,7 @@ def _quaternion_of(pose: np.ndarray) -> np.ndarray:
     return np.array([q.x, q.y, q.z, q.w])
 
 
-def file_stamp(path: str | Path | None) -> tuple[int, int] | None:
+def _stamp(path: str | Path | None) -> tuple[int, int] | None:
     """(mtime_ns, size) of a file (None when there is none): part of the key of every cache
     of what is read from it, so that a file rewritten at the same path is read again."""
     if path is None:
@@ -201,6 +201,22 @@ def _robot(urdf: str, srdf: str | None, group: str | None, locked: tuple,
                       joint_values=dict(locked))
 
 
+def load_moveit_world(urdf, srdf=None, scene=None, group: str | None = None,
+                      joint_values: dict[str, float] | None = None) -> World:
+    """`moveit_world`, kept for the process (what the pipeline loads) and read again once
+    one of its files (paths or str) is rewritten: their stamps are part of the key."""
+    files = tuple(None if f is None else str(f) for f in (urdf, srdf, scene))
+    return _kept_world(*files, group, tuple(sorted((joint_values or {}).items())),
+                       tuple(_stamp(f) for f in files))
+
+
+@lru_cache(maxsize=64)
+def _kept_world(urdf: str, srdf: str | None, scene: str | None, group: str | None,
+                joint_values: tuple, _stamps: tuple) -> World:
+    return moveit_world(Path(urdf), Path(srdf) if srdf else None, Path(scene) if scene else None,
+                        group=group, joint_values=dict(joint_values))
+
+
 def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None,
                  group: str | None = None, joint_values: dict[str, float] | None = None) -> World:
     """A world from a URDF (+ SRDF) and an optional MoveIt planning scene.
@@ -212,7 +228,7 @@ def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None
     values = _joint_state(data.get("robot_state"), f"{scene}: robot_state")
     values.update(joint_values or {})
     urdf_key, srdf_key = str(Path(urdf).resolve()), str(Path(srdf).resolve()) if srdf else None
-    stamps = (file_stamp(urdf_key), file_stamp(srdf_key))
+    stamps = (_stamp(urdf_key), _stamp(srdf_key))
     robot = _robot(urdf_key, srdf_key, group, (), stamps)
     if group is not None:
         # lock the joints outside the group at the state's values

@@ -196,20 +196,25 @@ def compile_all() -> None:
     it first, so that no test races a compilation). Every part is called here once more at
     the end, so the cache is complete when this returns even if a background compiler died
     or belongs to another process."""
-    from zenplan import jit
-
-    from zenplan import kernel_library
+    from zenplan import jit, kernel_library
 
     jit.use_numba()
     _compile_sphere_kernels()       # here, the rest beside
     for part in BACKGROUND:
         wait(part)
-        # here too: loaded from the cache when the background compiler (this process's,
-        # or one a previous process left running) has finished it, else compiled now
+    # here too: loaded from the cache when the background compiler (this process's, or one
+    # a previous process left running) has finished them, else compiled now
+    _compile_parts()
+    kernel_library.build()          # every kernel has its signature in this process now
+
+
+def _compile_parts() -> None:
+    """The kernels of every part but the library, and the probes', called once (numba
+    compiles each, or loads it from its cache)."""
+    for part in BACKGROUND:
         if part != "library":
             _compile_part(part)
     _compile_probes()
-    kernel_library.build()          # every kernel has its signature in this process now
 
 
 def _compile_sphere_kernels() -> None:
@@ -242,10 +247,7 @@ def _build_library() -> None:
     except OSError:
         pass
     _compile_sphere_kernels()
-    for part in BACKGROUND:
-        if part != "library":
-            _compile_part(part)
-    _compile_probes()
+    _compile_parts()
     kernel_library.build()
 
 

@@ -12,9 +12,10 @@ in about a millisecond, and zenplan.jit binds its kernels in place of numba's.
 The library's name carries a hash of what its code depends on (`key`): the kernel modules'
 sources (and those of the zenplan modules they import), Python's, numba's, llvmlite's and
 numpy's versions and the CPU's features (Linux's /proc/cpuinfo flags), so a change to any
-of them leaves it unused (numba then serves, and the next `build` makes a new one). With a NUMBA_ setting in the environment besides
-NUMBA_CACHE_DIR (NUMBA_DISABLE_JIT, NUMBA_OPT, ...) or ZENPLAN_KERNEL_LIBRARY=0, or on a
-system without /proc/cpuinfo, there is no library: numba serves.
+of them leaves it unused (numba then serves, and the next `build` makes a new one). With a
+NUMBA_ setting in the environment besides NUMBA_CACHE_DIR (NUMBA_DISABLE_JIT, NUMBA_OPT,
+...) or ZENPLAN_KERNEL_LIBRARY=0, or on a system without /proc/cpuinfo, there is no
+library: numba serves.
 
 Arguments: a library kernel takes exactly the types of its numba signature (the kernel
 modules' callers pass writable C-contiguous float64, int64 and uint8 arrays, as they do for

@@ -56,7 +56,7 @@ from zenplan.worlds.builtin import builtin_worlds, resolve_world
 from zenplan.worlds.erd import PREFIX as ERD_PREFIX
 from zenplan.worlds.erd import erd_paths
 from zenplan.worlds.loader import attachment_from
-from zenplan.worlds.moveit import MoveItProblem, file_stamp, load_moveit_request, moveit_world
+from zenplan.worlds.moveit import MoveItProblem, load_moveit_request, load_moveit_world
 from zenplan.worlds.payload import attach
 
 log = logging.getLogger("zenplan")
@@ -446,9 +446,7 @@ def load_problem(request: Request) -> Problem:
     if isinstance(spec, WorldSpec):
         group = spec.group or (problem.group if problem else None)
         values = problem.start if problem else (request.start if isinstance(request.start, dict) else None)
-        world = _moveit_world(spec.urdf, spec.srdf, spec.moveit_scene, group,
-                              tuple(sorted((values or {}).items())),
-                              tuple(file_stamp(f) for f in (spec.urdf, spec.srdf, spec.moveit_scene)))
+        world = load_moveit_world(spec.urdf, spec.srdf, spec.moveit_scene, group, values)
     else:
         world = load_world(spec)
     if request.attached:
@@ -494,14 +492,6 @@ def _with_attached(world: World, attached: tuple[str, ...]) -> World:
         except WorldFileError as e:
             raise InvalidRequest(e.message, field=f"attached[{k}]") from None
     return attach(world, tuple(items))
-
-
-@lru_cache(maxsize=64)
-def _moveit_world(urdf, srdf, scene, group, joint_values: tuple, _stamps: tuple) -> World:
-    """moveit_world, cached by its arguments and the files' stamps (a file rewritten at the
-    same path is read again)."""
-    return moveit_world(Path(urdf), Path(srdf) if srdf else None, Path(scene) if scene else None,
-                        group=group, joint_values=dict(joint_values))
 
 
 def _resolve(world: World, value, name: str) -> np.ndarray:
