@@ -104,7 +104,7 @@ def load_mesh(path: Path, scale=(1.0, 1.0, 1.0), convex: bool = False, where: st
     """A triangle mesh (STL, OBJ, PLY, GLB, ...) as a mesh Shape, scale applied."""
     path = Path(path).resolve()
     try:
-        mtime = path.stat().st_mtime_ns
+        stat = path.stat()
     except OSError:
         raise WorldFileError(f"{where}mesh file {path} not found") from None
     if path.suffix.lower() not in MESH_SUFFIXES:
@@ -112,14 +112,14 @@ def load_mesh(path: Path, scale=(1.0, 1.0, 1.0), convex: bool = False, where: st
                              f"({', '.join(MESH_SUFFIXES)})")
     if not all(s > 0 and math.isfinite(s) for s in scale):
         raise WorldFileError(f"{where}scale must be positive, got {list(scale)}")
-    vertices, faces = _read_mesh(str(path), mtime, where or str(path))
+    vertices, faces = _read_mesh(str(path), (stat.st_mtime_ns, stat.st_size), where or str(path))
     vertices = vertices * np.asarray(scale)
     vertices.setflags(write=False)
     return Shape("mesh", vertices=vertices, faces=faces, convex=convex, source=str(path))
 
 
 @lru_cache(maxsize=256)
-def _read_mesh(path: str, _mtime: int, where: str):
+def _read_mesh(path: str, _stamp: tuple[int, int], where: str):
     import trimesh
 
     try:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import re
 import tomllib
-from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
 
@@ -18,6 +17,7 @@ import numpy as np
 
 from zenplan.errors import WorldFileError
 from zenplan.worlds.builtin import resolve_world
+from zenplan.worlds.files import FileCache, world_files
 from zenplan.worlds.geometry import SHAPE_KEYS, number, pose_from, shape_from, vector
 from zenplan.worlds.model import Attachment, Placed, World
 from zenplan.worlds.payload import with_payload
@@ -32,15 +32,18 @@ _OBSTACLE_KEYS = {"name", *SHAPE_KEYS, *_POSE_KEYS}
 _ATTACHED_KEYS = {"name", "link", "mass", "touch_links", *SHAPE_KEYS, *_POSE_KEYS}
 
 
+# worlds loaded from world files, kept while none of their files is rewritten
+_WORLDS = FileCache(32)
+
+
 def load_world(name_or_path: str) -> World:
-    """Load (and cache) a world by built-in name or file path."""
+    """Load a world by built-in name or file path, kept for the process and read again once
+    one of its files (the world file, URDF, SRDF, meshes) is rewritten."""
     path = resolve_world(name_or_path)
-    return _load_world_file(str(path), path.stat().st_mtime_ns)
+    return _WORLDS.get(str(path), lambda: _load_world_file(path), lambda w: w.files)
 
 
-@lru_cache(maxsize=32)
-def _load_world_file(path_str: str, _mtime_ns: int) -> World:
-    path = Path(path_str)
+def _load_world_file(path: Path) -> World:
     try:
         text = path.read_text()
         data = tomllib.loads(text)
@@ -93,7 +96,8 @@ def _world(path: Path, data: dict) -> World:
     base = pose_from({"xyz": robot_data.get("base_xyz", [0, 0, 0]),
                       **({"quat_xyzw": robot_data["base_quat_xyzw"]} if "base_quat_xyzw" in robot_data
                          else {"rpy": robot_data.get("base_rpy", [0, 0, 0])})}, where)
-    srdf = load_srdf((path.parent / str(robot_data["srdf"])).resolve()) if "srdf" in robot_data else None
+    srdf_path = (path.parent / str(robot_data["srdf"])).resolve() if "srdf" in robot_data else None
+    srdf = load_srdf(srdf_path) if srdf_path else None
     convex = robot_data.get("convex_meshes", False)
     if not isinstance(convex, bool):
         raise WorldFileError(f"{where}convex_meshes must be true or false")
@@ -138,7 +142,9 @@ def _world(path: Path, data: dict) -> World:
                  obstacles=tuple(obstacles),
                  configurations=MappingProxyType(configurations),
                  allowed_collisions=frozenset(allowed), attachments=attachments, padding=padding,
-                 source=str(path))
+                 source=str(path),
+                 files=world_files(path, robot, srdf_path,
+                                   [*(o.shape for o in obstacles), *(a.shape for a in attachments)]))
 
 
 def attachment_from(table: dict, where: str, base_dir: Path | None, links: set[str]) -> Attachment:

@@ -118,6 +118,8 @@ class World:
     """A robot among obstacles, with named configurations and ignored link pairs.
 
     padding: m, added around every obstacle by the collision checker.
+    files: every file the world was read from (world file or scene, URDF, SRDF, meshes),
+    which the loaders' caches check for rewrites (worlds/files.py).
     """
 
     name: str
@@ -128,6 +130,7 @@ class World:
     attachments: tuple[Attachment, ...] = ()
     padding: float = 0.0
     source: str = ""
+    files: tuple[str, ...] = ()
 
 
 def frame_id(model: pin.Model, name: str) -> int:

@@ -8,9 +8,7 @@ joint `goal_constraints`, `group_name`, `allowed_planning_time`.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
 
@@ -19,6 +17,7 @@ import numpy as np
 from zenplan.errors import InvalidRequest, MoveItCode, WorldFileError
 from zenplan.planner.goals import PoseGoal
 from zenplan.request import SCALING_FACTORS, planning_attempts, scaling_factor
+from zenplan.worlds.files import FileCache, robot_files, world_files
 from zenplan.worlds.geometry import pose_matrix
 from zenplan.worlds.model import Attachment, Placed, Robot, Shape, World
 from zenplan.worlds.payload import with_payload
@@ -182,39 +181,27 @@ def _quaternion_of(pose: np.ndarray) -> np.ndarray:
     return np.array([q.x, q.y, q.z, q.w])
 
 
-def _stamp(path: str | Path | None) -> tuple[int, int] | None:
-    """(mtime_ns, size) of a file (None when there is none): part of the key of every cache
-    of what is read from it, so that a file rewritten at the same path is read again."""
-    if path is None:
-        return None
-    try:
-        stat = os.stat(path)
-    except OSError:
-        return None
-    return stat.st_mtime_ns, stat.st_size
+# robots and worlds kept while none of the files they were read from is rewritten
+_ROBOTS, _WORLDS = FileCache(16), FileCache(64)
 
 
-@lru_cache(maxsize=16)
-def _robot(urdf: str, srdf: str | None, group: str | None, locked: tuple,
-           _stamps: tuple) -> Robot:
-    return load_robot(Path(urdf), srdf=load_srdf(Path(srdf)) if srdf else None, group=group,
-                      joint_values=dict(locked))
+def _robot(urdf: str, srdf: str | None, group: str | None, locked: tuple) -> Robot:
+    return _ROBOTS.get(
+        (urdf, srdf, group, locked),
+        lambda: load_robot(Path(urdf), srdf=load_srdf(Path(srdf)) if srdf else None,
+                           group=group, joint_values=dict(locked)),
+        lambda robot: robot_files(robot, srdf))
 
 
 def load_moveit_world(urdf, srdf=None, scene=None, group: str | None = None,
                       joint_values: dict[str, float] | None = None) -> World:
     """`moveit_world`, kept for the process (what the pipeline loads) and read again once
-    one of its files (paths or str) is rewritten: their stamps are part of the key."""
-    files = tuple(None if f is None else str(f) for f in (urdf, srdf, scene))
-    return _kept_world(*files, group, tuple(sorted((joint_values or {}).items())),
-                       tuple(_stamp(f) for f in files))
-
-
-@lru_cache(maxsize=64)
-def _kept_world(urdf: str, srdf: str | None, scene: str | None, group: str | None,
-                joint_values: tuple, _stamps: tuple) -> World:
-    return moveit_world(Path(urdf), Path(srdf) if srdf else None, Path(scene) if scene else None,
-                        group=group, joint_values=dict(joint_values))
+    one of its files (URDF, SRDF, scene, meshes) is rewritten."""
+    urdf, srdf, scene = (None if f is None else Path(f) for f in (urdf, srdf, scene))
+    values = tuple(sorted((joint_values or {}).items()))
+    return _WORLDS.get((urdf, srdf, scene, group, values),
+                       lambda: moveit_world(urdf, srdf, scene, group, dict(values)),
+                       lambda world: world.files)
 
 
 def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None,
@@ -228,14 +215,13 @@ def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None
     values = _joint_state(data.get("robot_state"), f"{scene}: robot_state")
     values.update(joint_values or {})
     urdf_key, srdf_key = str(Path(urdf).resolve()), str(Path(srdf).resolve()) if srdf else None
-    stamps = (_stamp(urdf_key), _stamp(srdf_key))
-    robot = _robot(urdf_key, srdf_key, group, (), stamps)
+    robot = _robot(urdf_key, srdf_key, group, ())
     if group is not None:
         # lock the joints outside the group at the state's values
-        full = _robot(urdf_key, srdf_key, None, (), stamps)
+        full = _robot(urdf_key, srdf_key, None, ())
         locked = tuple(sorted((k, v) for k, v in values.items()
                               if k in full.joint_names and k not in robot.joint_names))
-        robot = _robot(urdf_key, srdf_key, group, locked, stamps)
+        robot = _robot(urdf_key, srdf_key, group, locked)
     obstacles = []
     for i, obj in enumerate(((data.get("world") or {}).get("collision_objects")) or []):
         obstacles += _collision_object(obj, f"{scene}: world.collision_objects[{i}]")
@@ -261,7 +247,9 @@ def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None
     return World(name=name, robot=with_payload(robot, tuple(attachments)), obstacles=tuple(obstacles),
                  configurations=MappingProxyType({}),
                  allowed_collisions=frozenset(allowed), attachments=tuple(attachments),
-                 source=str(scene or urdf))
+                 source=str(scene or urdf),
+                 files=world_files(scene, robot, srdf_key,
+                                   [*(o.shape for o in obstacles), *(a.shape for a in attachments)]))
 
 
 def _pose(p: dict | None, where: str) -> np.ndarray:
