@@ -55,8 +55,6 @@ GROUP_SIZE = 6
 # fine meshes are most of it), the built-in worlds 0.83x; the same answers, the same exact
 # queries. 0.05 and 0.2 m did about as well (the far obstacles are most of the saving)
 CLEARANCE_REFINE_BELOW = 0.1
-# an edge piece is given to the exact layer when its largest joint step is below this (rad)
-SPHERE_MIN_STEP = 0.005
 # early rejection tries the exact check at no more than this many piece centres
 EARLY_CENTRES = 3
 # ... testing their separating planes this many states at a time
@@ -86,13 +84,15 @@ class _BudgetSpent(Exception):
 
 @dataclass(frozen=True, eq=False)
 class PendingEdge:
-    """An edge check_edge_lazily neither disproved nor certified: its ends (dof,) rad and
-    the pieces (k, 2) of edge parameter the sphere layer left uncertain (centre, half
-    width), whose certification `CollisionChecker.finish_edge` does."""
+    """An edge check_edge_lazily neither disproved nor certified: its ends (dof,) rad, the
+    pieces (k, 2) of edge parameter the sphere layer left uncertain (centre, half width)
+    and their failure flags (k, L + P), whose certification `CollisionChecker.finish_edge`
+    does."""
 
     qa: np.ndarray
     qb: np.ndarray
     pieces: np.ndarray
+    flags: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -185,11 +185,11 @@ class CollisionChecker:
         q = np.ascontiguousarray((self.robot.lower + self.robot.upper) / 2)
         self.check_states(q[None, :])
         self.check_edge(q, q)
-        # the slow path's kernels too (refinement)
+        # the slow path's kernels too (certification)
         qb = q.copy()
         qb[0] += 1e-3
-        fast.edge_uncertain(q, qb, np.array([0.5]), np.array([0.5]), SPHERE_MIN_STEP,
-                            self._sweep, *self._args)
+        fast.merged_runs(np.array([[0.5, 0.5]]), np.zeros((1, self._one_flags.shape[1]),
+                                                          dtype=np.uint8))
         fast.state_check(self._one_state, self._lower, self._upper, *self._args, self._one_flags)
         fast.certify_world(q, qb, 0.0, 1.0, 0, 1e-3, self._carried, *self._args)
         compiling.wait("collision")
@@ -782,21 +782,24 @@ class CollisionChecker:
         if np.array_equal(qa, qb):     # one state (two pieces), and its exact check passed
             return True
         if lazy:                       # the certification of the uncertain pieces is left
-            return PendingEdge(qa, qb, pieces)
-        return self._certify_pieces(qa, qb, pieces)
+            return PendingEdge(qa, qb, pieces, flags)
+        return self._certify_pieces(qa, qb, pieces, flags)
 
     def finish_edge(self, edge: PendingEdge) -> bool:
         """The certification check_edge_lazily left of an edge: check_edge's answer."""
-        return self._certify_pieces(edge.qa, edge.qb, edge.pieces)
+        return self._certify_pieces(edge.qa, edge.qb, edge.pieces, edge.flags)
 
-    def _certify_pieces(self, qa: np.ndarray, qb: np.ndarray, pieces: np.ndarray) -> bool:
-        """True if the uncertain pieces (k, 2) of the edge qa -> qb are free: halved by the
-        sphere layer as far as it clears them, the rest certified (_certify)."""
-        started = perf_counter()
-        runs, flags = fast.edge_uncertain(qa, qb, pieces[:, 0].copy(), pieces[:, 1].copy(),
-                                          SPHERE_MIN_STEP, self._sweep, *self._args)
-        self.layer_stats.add("spheres", started)
-        return all(self._certify(qa, qb, lo, hi, *self._split(f)) for (lo, hi), f in zip(runs, flags))
+    def _certify_pieces(self, qa: np.ndarray, qb: np.ndarray, pieces: np.ndarray,
+                        flags: np.ndarray) -> bool:
+        """True if the uncertain pieces (k, 2) of the edge qa -> qb, with their sphere-layer
+        failure flags (k, L + P), are free: touching pieces merged into runs, each certified
+        for the bodies and pairs its pieces flag (_certify). The pieces are not halved by
+        the sphere layer first: the halves it clears take the exact layers' conservative
+        advancement over about as few steps as the whole pieces would (their steps follow
+        the clearance, not the pieces), while the halving tests them all again."""
+        runs, run_flags = fast.merged_runs(pieces, flags)
+        return all(self._certify(qa, qb, lo, hi, *self._split(f))
+                   for (lo, hi), f in zip(runs, run_flags))
 
     def _any_collides(self, states: np.ndarray, flags: np.ndarray, tries: int) -> bool:
         """True if the exact check finds one of the states (with their sphere-layer flags)

@@ -902,7 +902,7 @@ def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, floats, ints):
     count, out, flags = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n, min_step,
                              sweep, floats, ints, np.empty((256, 2)),
                              np.zeros((256, width), dtype=np.uint8), False)
-    return _merged(out[:count], flags[:count])
+    return merged_runs(out[:count], flags[:count])
 
 
 def unpacked(floats: np.ndarray, ints: np.ndarray, name: str) -> np.ndarray:
@@ -914,7 +914,7 @@ def unpacked(floats: np.ndarray, ints: np.ndarray, name: str) -> np.ndarray:
 
 
 @njit(cache=True)
-def _merged(pieces, flags):
+def merged_runs(pieces, flags):
     """Touching (s, w) pieces merged, in increasing s, into runs (start, end) with the union
     of their flags."""
     order = _stable_order(pieces[:, 0])
