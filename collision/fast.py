@@ -56,7 +56,7 @@ numba compiles each once per argument types (an `njit` function is compiled once
 constant argument too: `_run(_STATES, ...)` and `_run(_PIECES, ...)` apart), and those on
 hot paths are forceinline, so LLVM inlines them where they are called (as `inline="always"`
 did at numba's level, which typed them again at every call site). `_run` is a kernel of its
-own, which Python calls for states_flags and edge_uncertain: only state_check and edge_check
+own, which Python calls for states_flags: only state_check and edge_check
 compile it in, since every kernel that calls it optimizes and generates its code once more.
 """
 
@@ -490,16 +490,6 @@ def _abs_difference(a, b):
 
 
 @_inlined
-def _largest(x):
-    """x.max() of a non-empty 1-D float array, NaN if any is NaN, as numpy's."""
-    m = x[0]
-    for k in range(1, x.shape[0]):
-        if x[k] > m or np.isnan(x[k]):
-            m = x[k]
-    return m
-
-
-@_inlined
 def _any(row):
     """row.any() of a 1-D array."""
     for k in range(row.shape[0]):
@@ -526,27 +516,18 @@ def _stable_order(x):
 
 
 @njit(cache=True)
-def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, out, flags,
-         witness):
+def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, witness):
     """The sphere test over many states, with failure flags (L + P,) per failing state:
     links that may touch the world, pairs that may touch.
 
     mode _STATES: the states Q (N, dof), spheres not grown; flags[i] for state i.
-    mode _PIECES: pieces (s, w) of the straight motion qa -> qb, popped from the stack
-    (stack_s, stack_w, top entries): the state at edge parameter s with every sphere grown
-    by w * g_below[g, c], g its group (the farthest the group moves within the piece through
-    joints deeper than c; c = 0 against the world), links likewise by w * l_below[l, c]. A
-    piece the spheres cannot clear is halved while its largest joint step 2 w max|dq| is
-    above min_step (rad) and the stack has room, else written to out (rows s, w) with its
-    flags; out and flags grow when full. Returns (count, out, flags). A piece whose only
-    failures are pairs with spheres touching at the piece's own state (no growth; links
-    close by design, e.g. a UR arm's base and upper arm, stay so along the whole edge) is
-    written out unhalved: halving cannot clear them there, and the exact layer certifies
-    such a pair over a long stretch at about the cost of a short one.
-
-    Per state: one pass marking every failure; a piece that may be halved first gets a
-    pass that stops at its first failure, and the marking pass only when halving cannot
-    help (every failure lasting).
+    mode _PIECES: the pieces (piece_s[i], piece_w[i]) of the straight motion qa -> qb, in
+    order: the state at edge parameter s with every sphere grown by w * g_below[g, c], g its
+    group (the farthest the group moves within the piece through joints deeper than c; c = 0
+    against the world), links likewise by w * l_below[l, c]. A piece the spheres cannot
+    clear is written to the next row of out (s, w) with its flags in the same row of flags
+    (both with a row for every piece). Returns how many, or -1 at a certain collision
+    (`_witness`, when `witness`). One pass per state marks every failure.
 
     Along an edge, a link (or pair) found clear at s with a gap gamma stays clear over every
     piece (s', w') with |s' - s| + w' < gamma / rate, rate = l_below[l, 0] (l_below[a, c] +
@@ -561,9 +542,9 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
     Such links and pairs are not tested again, and a state none of whose links and pairs
     needs a test is free without kinematics.
 
-    The one compiled function holding the sphere test: called from Python (states_flags,
-    edge_uncertain) and linked into state_check and edge_check, each call with the same
-    argument types (`_STATES`, `_PIECES`, np.bool_ for witness) so that it compiles once.
+    The one compiled function holding the sphere test: called from Python (states_flags)
+    and linked into state_check and edge_check, each call with the same argument types
+    (`_STATES`, `_PIECES`, np.bool_ for witness) so that it compiles once.
     """
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
     l_joint, l_local, l_radius, l_gfirst, l_glast = _fields(
@@ -586,7 +567,6 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
     if not coherent:
         gready[:] = True
     dq = _abs_difference(qa, qb)
-    max_dq = _largest(dq) if coherent else 0.0
     if coherent:
         for l in range(L):
             _group_growth(l, dq, l_sweep, l_below)
@@ -606,30 +586,14 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
     # centres computed at the current state: groups of link l (lstamp[l]), spheres of group g
     lstamp, gstamp = np.zeros(L, dtype=np.int64), np.zeros(G, dtype=np.int64)
     qbuf = np.empty(qa.shape[0])
-    count, state, s_par = 0, 0, 0.0
-    while True:
+    count, s_par = 0, 0.0
+    for i in range(Q.shape[0] if mode == _STATES else piece_s.shape[0]):
+        state = i + 1           # the stamp of centres computed at this state
         if mode == _STATES:
-            if state == Q.shape[0]:
-                break
-            q, w, row = Q[state], 0.0, flags[state]
-            split = False
+            q, w, row = Q[i], 0.0, flags[i]
         else:
-            if top == 0:
-                break
-            top -= 1
-            s_par, w = stack_s[top], stack_w[top]
-            if count == out.shape[0]:
-                bigger = np.empty((2 * count, 2))
-                more = np.zeros((2 * count, flags.shape[1]), dtype=np.uint8)
-                for i in range(count):      # element loops: array copies compile slowly
-                    bigger[i, 0], bigger[i, 1] = out[i, 0], out[i, 1]
-                    for k in range(flags.shape[1]):
-                        more[i, k] = flags[i, k]
-                out, flags = bigger, more
-            row = flags[count]
-            split = 2 * w * max_dq > min_step and top + 2 <= stack_s.shape[0]
-            q = qbuf
-        state += 1
+            s_par, w = piece_s[i], piece_w[i]
+            q, row = qbuf, flags[count]
         row[:] = 0
         needed = False
         for k in range(L + P):
@@ -644,171 +608,148 @@ def _run(mode, Q, qa, qb, stack_s, stack_w, top, min_step, sweep, floats, ints, 
         for l in range(L):
             _place(T, l_joint[l], l_local[l], lcenters[l])
         free = True
-        # a piece to be halved needs no flags: a first pass stops at its first failure and
-        # a second, marking every failure, runs only when that one cannot be halved away;
-        # every other failing state needs its flags, so one pass marks them all
-        for attempt in range(0 if split else 1, 2):
-            all_failures = attempt == 1
-            free = True
-            # every failure so far a pair whose spheres touch without growth (at the first
-            # touching sphere pair found): halving the piece cannot clear it here
-            lasting = True
-            for l in range(L):
-                if held[l]:
+        for l in range(L):
+            if held[l]:
+                continue
+            lc = lcenters[l]
+            lr = l_radius[l] + w * l_below[l, 0]
+            gap = np.inf                    # from the link's bounding sphere to the world
+            touch = False
+            for o in range(O):
+                if skip[l, o]:
                     continue
-                lc = lcenters[l]
-                lr = l_radius[l] + w * l_below[l, 0]
-                gap = np.inf                    # from the link's bounding sphere to the world
-                touch = False
-                for o in range(O):
-                    if skip[l, o]:
+                if _apart(lc, o_cull[o], lr + o_cull[o, 3]):
+                    if coherent:
+                        gap = min(gap, _dist(lc, o_cull[o]) - o_cull[o, 3] - l_radius[l])
+                    continue
+                d = _obstacle_gap(lc, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d)
+                if d > lr:
+                    gap = min(gap, d - l_radius[l])
+                    continue
+                # the link's gap to o from the groups and spheres that clear it
+                near = np.inf
+                _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters, lstamp,
+                            l, state)
+                for g in range(l_gfirst[l], l_glast[l]):
+                    _growth_once(g, dq, sweep, g_below, gready)
+                    grow = w * g_below[g, 0]
+                    dg = _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
+                                       cap_r, hs_n, hs_d)
+                    if dg > g_radius[g] + grow:
+                        near = min(near, dg - g_radius[g])
                         continue
-                    if _apart(lc, o_cull[o], lr + o_cull[o, 3]):
-                        if coherent:
-                            gap = min(gap, _dist(lc, o_cull[o]) - o_cull[o, 3] - l_radius[l])
-                        continue
-                    d = _obstacle_gap(lc, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d)
-                    if d > lr:
-                        gap = min(gap, d - l_radius[l])
-                        continue
-                    # the link's gap to o from the groups and spheres that clear it
-                    near = np.inf
-                    _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters, lstamp,
-                                l, state)
-                    for g in range(l_gfirst[l], l_glast[l]):
-                        _growth_once(g, dq, sweep, g_below, gready)
-                        grow = w * g_below[g, 0]
-                        dg = _obstacle_gap(gcenters[g], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
-                                           cap_r, hs_n, hs_d)
-                        if dg > g_radius[g] + grow:
-                            near = min(near, dg - g_radius[g])
-                            continue
-                        _place_once(T, l_joint[l], g_first[g], g_last[g], s_local, centers, gstamp,
-                                    g, state)
-                        for s in range(g_first[g], g_last[g]):
-                            ds = _obstacle_gap(centers[s], o, B, C, box_c, box_r, box_h, cap_a,
-                                               cap_b, cap_r, hs_n, hs_d)
-                            if ds <= s_radius[s] + grow:
-                                touch = True
-                                break
-                            near = min(near, ds - s_radius[s])
-                        if touch:
+                    _place_once(T, l_joint[l], g_first[g], g_last[g], s_local, centers, gstamp,
+                                g, state)
+                    for s in range(g_first[g], g_last[g]):
+                        ds = _obstacle_gap(centers[s], o, B, C, box_c, box_r, box_h, cap_a,
+                                           cap_b, cap_r, hs_n, hs_d)
+                        if ds <= s_radius[s] + grow:
+                            touch = True
                             break
+                        near = min(near, ds - s_radius[s])
                     if touch:
                         break
-                    gap = min(gap, max(near, d - l_radius[l]))
                 if touch:
-                    free, lasting = False, False
-                    if not all_failures:
-                        break
-                    row[l] = 1
-                elif coherent:
-                    since[l], reach[l] = s_par, _reach(gap, rate[l])
-            # a piece to be written out with a link touching the world: a certain collision
-            # there ends the edge before its pairs are tested. The witness reads only link
-            # flags, so this is the one place it can find one: a piece written out with
-            # none (only pairs failing) has none to find
-            if (witness and not free and not split
-                    and _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size,
-                                 v_first, v_last, w_kind, w_skip)):
-                return -1, out, flags
-            if free or all_failures:
-                for p in range(P):
-                    if held[L + p]:
+                    break
+                gap = min(gap, max(near, d - l_radius[l]))
+            if touch:
+                free = False
+                row[l] = 1
+            elif coherent:
+                since[l], reach[l] = s_par, _reach(gap, rate[l])
+        # a piece to be written out with a link touching the world: a certain collision
+        # there ends the edge before its pairs are tested. The witness reads only link
+        # flags, so this is the one place it can find one: a piece written out with
+        # none (only pairs failing) has none to find
+        if (witness and not free
+                and _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size,
+                             v_first, v_last, w_kind, w_skip)):
+            return -1
+        for p in range(P):
+            if held[L + p]:
+                continue
+            la, lb, c = pairs[p, 0], pairs[p, 1], pairs[p, 2]
+            grow_a, grow_b = w * l_below[la, c], w * l_below[lb, c]
+            reach_b = l_radius[lb] + grow_b
+            if _apart(lcenters[la], lcenters[lb], l_radius[la] + grow_a + reach_b):
+                if coherent:
+                    since[L + p] = s_par
+                    reach[L + p] = _reach(_dist(lcenters[la], lcenters[lb]) - l_radius[la]
+                                          - l_radius[lb], rate[L + p])
+                continue
+            if t_meta[p, 0] and coherent and s_par - w >= walk_from[p]:
+                # the stretch ahead the table proves (see _table_walk), past the
+                # edge's end by a piece (a piece is held strictly within a stretch)
+                lo = s_par - w
+                r = _table_walk(qa, qb, lo, 1.0 + 2 * w, t_meta[p], t_grid[p], t_nodes)
+                walk_from[p] = r if r > lo else s_par + w
+                if r > lo:
+                    since[L + p], reach[L + p] = (lo + r) / 2, (r - lo) / 2
+                    if r >= s_par + w:
                         continue
-                    la, lb, c = pairs[p, 0], pairs[p, 1], pairs[p, 2]
-                    grow_a, grow_b = w * l_below[la, c], w * l_below[lb, c]
-                    reach_b = l_radius[lb] + grow_b
-                    if _apart(lcenters[la], lcenters[lb], l_radius[la] + grow_a + reach_b):
-                        if coherent:
-                            since[L + p] = s_par
-                            reach[L + p] = _reach(_dist(lcenters[la], lcenters[lb]) - l_radius[la]
-                                                  - l_radius[lb], rate[L + p])
+            pgap = -np.inf
+            if t_meta[p, 0]:
+                bound = _table_clearance(q, t_meta[p], t_grid[p], t_nodes)
+                if bound > grow_a + grow_b:
+                    if coherent:
+                        since[L + p], reach[L + p] = s_par, _reach(bound, rate[L + p])
+                    continue
+                pgap = bound
+            for l in (la, lb):
+                _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters,
+                            lstamp, l, state)
+            touch = False
+            near = np.inf
+            for ga in range(l_gfirst[la], l_glast[la]):
+                _growth_once(ga, dq, sweep, g_below, gready)
+                wa = w * g_below[ga, c]
+                rga = g_radius[ga] + wa
+                apart, near = _clears(gcenters[ga], lcenters[lb], rga + reach_b,
+                                      g_radius[ga], l_radius[lb], coherent, near)
+                if apart:
+                    continue
+                for gb in range(l_gfirst[lb], l_glast[lb]):
+                    _growth_once(gb, dq, sweep, g_below, gready)
+                    wb = w * g_below[gb, c]
+                    rgb = g_radius[gb] + wb
+                    apart, near = _clears(gcenters[ga], gcenters[gb], rga + rgb,
+                                          g_radius[ga], g_radius[gb], coherent, near)
+                    if apart:
                         continue
-                    if t_meta[p, 0] and coherent and s_par - w >= walk_from[p]:
-                        # the stretch ahead the table proves (see _table_walk), past the
-                        # edge's end by a piece (a piece is held strictly within a stretch)
-                        lo = s_par - w
-                        r = _table_walk(qa, qb, lo, 1.0 + 2 * w, t_meta[p], t_grid[p], t_nodes)
-                        walk_from[p] = r if r > lo else s_par + w
-                        if r > lo:
-                            since[L + p], reach[L + p] = (lo + r) / 2, (r - lo) / 2
-                            if r >= s_par + w:
-                                continue
-                    pgap = -np.inf
-                    if t_meta[p, 0]:
-                        bound = _table_clearance(q, t_meta[p], t_grid[p], t_nodes)
-                        if bound > grow_a + grow_b:
-                            if coherent:
-                                since[L + p], reach[L + p] = s_par, _reach(bound, rate[L + p])
-                            continue
-                        pgap = bound
-                    for l in (la, lb):
-                        _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters,
-                                    lstamp, l, state)
-                    touch = False
-                    near = np.inf
-                    for ga in range(l_gfirst[la], l_glast[la]):
-                        _growth_once(ga, dq, sweep, g_below, gready)
-                        wa = w * g_below[ga, c]
-                        rga = g_radius[ga] + wa
-                        apart, near = _clears(gcenters[ga], lcenters[lb], rga + reach_b,
-                                              g_radius[ga], l_radius[lb], coherent, near)
+                    _place_once(T, l_joint[la], g_first[ga], g_last[ga], s_local, centers,
+                                gstamp, ga, state)
+                    _place_once(T, l_joint[lb], g_first[gb], g_last[gb], s_local, centers,
+                                gstamp, gb, state)
+                    for sa in range(g_first[ga], g_last[ga]):
+                        ra = s_radius[sa] + wa
+                        apart, near = _clears(centers[sa], gcenters[gb], ra + rgb,
+                                              s_radius[sa], g_radius[gb], coherent, near)
                         if apart:
                             continue
-                        for gb in range(l_gfirst[lb], l_glast[lb]):
-                            _growth_once(gb, dq, sweep, g_below, gready)
-                            wb = w * g_below[gb, c]
-                            rgb = g_radius[gb] + wb
-                            apart, near = _clears(gcenters[ga], gcenters[gb], rga + rgb,
-                                                  g_radius[ga], g_radius[gb], coherent, near)
-                            if apart:
-                                continue
-                            _place_once(T, l_joint[la], g_first[ga], g_last[ga], s_local, centers,
-                                        gstamp, ga, state)
-                            _place_once(T, l_joint[lb], g_first[gb], g_last[gb], s_local, centers,
-                                        gstamp, gb, state)
-                            for sa in range(g_first[ga], g_last[ga]):
-                                ra = s_radius[sa] + wa
-                                apart, near = _clears(centers[sa], gcenters[gb], ra + rgb,
-                                                      s_radius[sa], g_radius[gb], coherent, near)
-                                if apart:
-                                    continue
-                                for sb in range(g_first[gb], g_last[gb]):
-                                    apart, near = _clears(centers[sa], centers[sb],
-                                                          ra + s_radius[sb] + wb, s_radius[sa],
-                                                          s_radius[sb], coherent, near)
-                                    if not apart:
-                                        touch = True
-                                        lasting &= not _apart(centers[sa], centers[sb],
-                                                              s_radius[sa] + s_radius[sb])
-                                        break
-                                if touch:
-                                    break
-                            if touch:
+                        for sb in range(g_first[gb], g_last[gb]):
+                            apart, near = _clears(centers[sa], centers[sb],
+                                                  ra + s_radius[sb] + wb, s_radius[sa],
+                                                  s_radius[sb], coherent, near)
+                            if not apart:
+                                touch = True
                                 break
                         if touch:
                             break
-                    if not touch and coherent:
-                        since[L + p], reach[L + p] = s_par, _reach(max(near, pgap), rate[L + p])
                     if touch:
-                        free = False
-                        if not all_failures:
-                            break
-                        row[L + p] = 1
-            if free or (split and not lasting):
-                break
+                        break
+                if touch:
+                    break
+            if not touch and coherent:
+                since[L + p], reach[L + p] = s_par, _reach(max(near, pgap), rate[L + p])
+            if touch:
+                free = False
+                row[L + p] = 1
         if free or mode == _STATES:
-            continue
-        if split and not lasting:
-            stack_s[top], stack_w[top] = s_par + w / 2, w / 2
-            stack_s[top + 1], stack_w[top + 1] = s_par - w / 2, w / 2
-            top += 2
             continue
         out[count, 0] = s_par
         out[count, 1] = w
         count += 1
-    return count, out, flags
+    return count
 
 
 @_inlined
@@ -825,8 +766,8 @@ def states_flags(Q, floats, ints, flags):
 
     Python around `_run`: a kernel of its own would compile `_run` into it once more."""
     none = np.empty(0)
-    _run(_STATES, Q, none, none, none, none, 0, 0.0, np.zeros((0, 0)), floats, ints,
-         np.empty((0, 2)), flags, False)
+    _run(_STATES, Q, none, none, none, none, np.zeros((0, 0)), floats, ints, np.empty((0, 2)),
+         flags, False)
 
 
 @njit(cache=True)
@@ -859,12 +800,10 @@ def edge_check(qa, qb, lower, upper, resolution, probe, sweep, floats, ints, out
     # width), for a certain collision before the scan; in clutter they find most colliding
     # edges' collisions
     if probe and n >= PROBE_PIECES:
-        probe_s = np.array([0.75, 0.25, 1.0, 0.5])            # popped from the end
-        count, left, left_flags = _run(_PIECES, np.empty((0, 0)), qa, qb, probe_s, np.zeros(4),
-                                       probe_s.shape[0], np.inf, sweep, floats, ints,
-                                       np.empty((4, 2)),
-                                       np.empty((4, out_flags.shape[1]), dtype=np.uint8),
-                                       np.bool_(True))
+        probe_s = np.array([0.5, 1.0, 0.25, 0.75])
+        left, left_flags = np.empty((4, 2)), np.empty((4, out_flags.shape[1]), dtype=np.uint8)
+        count = _run(_PIECES, np.empty((0, 0)), qa, qb, probe_s, np.zeros(4), sweep, floats,
+                     ints, left, left_flags, np.bool_(True))
         if count < 0:
             return -3
         if count > 0:
@@ -877,32 +816,12 @@ def edge_check(qa, qb, lower, upper, resolution, probe, sweep, floats, ints, out
                             out_flags[m, k] = left_flags[i, k]
                         m += 1
             return UNCERTAIN_PROBES - m
-    stack_s, stack_w = np.empty(n + 1), np.empty(n + 1)
+    piece_s, piece_w = np.empty(n + 1), np.full(n + 1, 0.5 / n)
     for i in range(n + 1):
-        stack_s[n - i] = i / n
-        stack_w[n - i] = 0.5 / n
-    count, _, _ = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n + 1, np.inf,
-                       sweep, floats, ints, out, out_flags, np.bool_(True))
+        piece_s[i] = i / n
+    count = _run(_PIECES, np.empty((0, 0)), qa, qb, piece_s, piece_w, sweep, floats, ints, out,
+                 out_flags, np.bool_(True))
     return -3 if count < 0 else count
-
-
-def edge_uncertain(qa, qb, piece_s, piece_w, min_step, sweep, floats, ints):
-    """Certify the pieces (piece_s, piece_w) of the straight motion qa -> qb with the sphere
-    model, as edge_check does, halving the pieces it cannot clear until their largest joint
-    step 2 w max|dq| is below min_step (rad); returns what is left for the exact layer as
-    runs of touching pieces, (start, end) rows in increasing edge parameter, with the union
-    of their failure flags.
-
-    Python around `_run`: a kernel of its own would compile `_run` into it once more.
-    """
-    n = piece_s.shape[0]
-    stack_s, stack_w = np.empty(n + 4096), np.empty(n + 4096)
-    stack_s[:n], stack_w[:n] = piece_s[::-1], piece_w[::-1]       # popped from the end
-    width = len(unpacked(floats, ints, "l_joint")) + len(unpacked(floats, ints, "pairs"))
-    count, out, flags = _run(_PIECES, np.empty((0, 0)), qa, qb, stack_s, stack_w, n, min_step,
-                             sweep, floats, ints, np.empty((256, 2)),
-                             np.zeros((256, width), dtype=np.uint8), False)
-    return merged_runs(out[:count], flags[:count])
 
 
 def unpacked(floats: np.ndarray, ints: np.ndarray, name: str) -> np.ndarray:
@@ -1315,8 +1234,8 @@ def state_check(Q, lower, upper, floats, ints, flags):
         if not (lower[k] <= Q[0, k] <= upper[k]):
             return 1
     none = np.empty(0)
-    _run(_STATES, Q, none, none, none, none, np.int64(0), 0.0, np.zeros((0, 0)), floats, ints,
-         np.empty((0, 2)), flags, np.bool_(False))
+    _run(_STATES, Q, none, none, none, none, np.zeros((0, 0)), floats, ints, np.empty((0, 2)),
+         flags, np.bool_(False))
     row = flags[0]
     if not _any(row):
         return 0
