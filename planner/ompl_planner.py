@@ -23,11 +23,11 @@ from zenplan.planner.result import PlanResult
 ou.setLogLevel(ou.LOG_NONE)
 
 # exact-layer queries a shortcut's certification may make (CollisionChecker.check_edge's
-# exact_budget); one needing more is refused and the path keeps its certified edges. On the
-# UR5 with its fine-meshed hand 1-9% of the shortcuts asked need more, a shortcut grazing
-# the forearm up to 340 queries at about 1 ms each (half and more of the simplifier's time);
-# on the Panda's MotionBenchMaker families none needs more than 13
-SHORTCUT_EXACT_BUDGET = 8
+# exact_budget); one needing more is refused and the path keeps its certified edges. A
+# shortcut grazing a fine-meshed link can need hundreds of FCL queries of a millisecond or
+# more each; those refused cost the simplifier its budget's worth each (BENCHMARKS.md,
+# 2026-12-25 c: 4 against 8)
+SHORTCUT_EXACT_BUDGET = 4
 # rad (joint-space distance): the rope shortcut pass tries shortcuts from states this far
 # apart along the path (OMPL's ropeShortcutPath delta, default 1.0). Against 1.0, in
 # interleaved runs: plan p50 on the Panda's bookshelf 16 -> 12 ms, box 23 -> 14, table_pick
