@@ -30,3 +30,28 @@ def test_without_a_background_compiler_every_part_is_ready():
                          timeout=600)
     assert out.returncode == 0 and out.stdout.split() == ["ok"], out.stderr
     assert "compiling" not in out.stderr
+
+
+def test_a_build_prunes_only_the_libraries_left_unused(tmp_path):
+    """Each change of the kernels' sources or versions builds a library of its own (about
+    1.5 MB); a build removes those neither built nor loaded for UNUSED_FOR, and keeps its
+    own and the recently used ones."""
+    import os
+    import time
+
+    from zenplan import kernel_library
+
+    names = ["zenplan_kernels_old.so", "zenplan_kernels_recent.so", "zenplan_kernels_new.so",
+             "zenplan_kernels_old.so.123.tmp", "unrelated.txt"]
+    for name in names:
+        (tmp_path / name).write_bytes(b"x")
+    long_ago = time.time() - kernel_library.UNUSED_FOR - 60
+    for name in ("zenplan_kernels_old.so", "zenplan_kernels_old.so.123.tmp", "unrelated.txt"):
+        os.utime(tmp_path / name, (long_ago, long_ago))
+    keep = tmp_path / "zenplan_kernels_new.so"
+    os.utime(keep, (long_ago, long_ago))           # the one just built is kept whatever its age
+    removed = kernel_library.prune(tmp_path, keep)
+    assert sorted(p.name for p in removed) == ["zenplan_kernels_old.so",
+                                               "zenplan_kernels_old.so.123.tmp"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "unrelated.txt", "zenplan_kernels_new.so", "zenplan_kernels_recent.so"]

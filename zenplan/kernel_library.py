@@ -12,10 +12,11 @@ in about a millisecond, and zenplan.jit binds its kernels in place of numba's.
 The library's name carries a hash of what its code depends on (`key`): the kernel modules'
 sources (and those of the zenplan modules they import), Python's, numba's, llvmlite's and
 numpy's versions and the CPU's features (Linux's /proc/cpuinfo flags), so a change to any
-of them leaves it unused (numba then serves, and the next `build` makes a new one). With a
-NUMBA_ setting in the environment besides NUMBA_CACHE_DIR (NUMBA_DISABLE_JIT, NUMBA_OPT,
-...) or ZENPLAN_KERNEL_LIBRARY=0, or on a system without /proc/cpuinfo, there is no
-library: numba serves.
+of them leaves it unused (numba then serves, and the next `build` makes a new one, removing
+the libraries no process has loaded for UNUSED_FOR: `prune`). With a NUMBA_ setting in the
+environment besides NUMBA_CACHE_DIR (NUMBA_DISABLE_JIT, NUMBA_OPT, ...) or
+ZENPLAN_KERNEL_LIBRARY=0, or on a system without /proc/cpuinfo, there is no library: numba
+serves.
 
 Arguments: a library kernel takes exactly the types of its numba signature (the kernel
 modules' callers pass writable C-contiguous float64, int64 and uint8 arrays, as they do for
@@ -38,6 +39,7 @@ import shutil
 import sys
 import sysconfig
 import tempfile
+import time
 from pathlib import Path
 
 log = logging.getLogger("zenplan")
@@ -55,6 +57,9 @@ KEY_SOURCES = KERNEL_MODULES + ("zenplan.dynamics.options", "zenplan.worlds.mode
 BUILT_OPTIONS = {"cache", "nogil"}
 _FORMAT = b"zenplan-kernel-library-1"
 _NAME = "zenplan_kernels_"          # the library module's name, before its key
+# a build removes the other libraries no process has loaded for this long (s): those of
+# earlier sources and versions (about 1.5 MB each), which a loading process marks in use
+UNUSED_FOR = 30 * 24 * 3600
 
 
 def export_name(kernel) -> str:
@@ -128,7 +133,26 @@ def load():
     except (ImportError, OSError) as e:
         log.warning("zenplan: the kernel library %s does not load (%s); numba serves", path, e)
         return None
+    with contextlib.suppress(OSError):
+        os.utime(path)                  # in use: see prune
     return module
+
+
+def prune(folder: Path, keep: Path, unused_for: float = UNUSED_FOR) -> list[Path]:
+    """Remove the libraries (and leftover staging files) in `folder` but `keep` that were
+    neither built nor loaded within the last `unused_for` s; the paths removed. A process
+    that has one loaded keeps it (the file's pages stay mapped), and one that would load a
+    removed one builds it again."""
+    removed = []
+    now = time.time()
+    for path in folder.glob(f"{_NAME}*"):
+        try:
+            if path != keep and now - path.stat().st_mtime > unused_for:
+                path.unlink()
+                removed.append(path)
+        except OSError:
+            pass
+    return removed
 
 
 def exists() -> bool:
@@ -186,6 +210,7 @@ def build() -> Path | None:
             staged = path.with_name(path.name + f".{os.getpid()}.tmp")
             shutil.copyfile(built, staged)
             os.replace(staged, path)       # whole or not at all, for concurrent readers
+        prune(path.parent, path)
     log.info("zenplan: kernel library built: %s", path)
     return path
 
