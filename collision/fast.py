@@ -540,7 +540,9 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     keeps its clearance from piece to piece too. A pair with a clearance table carries the
     stretch its table walk proves (`_table_walk`, walked again past where one stopped).
     Such links and pairs are not tested again, and a state none of whose links and pairs
-    needs a test is free without kinematics.
+    needs a test is free without kinematics. Each link carries the gap to each obstacle
+    likewise, so a link tested again because one obstacle is near skips the obstacles whose
+    own gap still holds; the link's own stretch is the least of theirs.
 
     The one compiled function holding the sphere test: called from Python (states_flags)
     and linked into state_check and edge_check, each call with the same argument types
@@ -574,6 +576,9 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     # (|s - since| + w < reach)
     since, reach = np.zeros(L + P), np.empty(L + P)
     reach[:] = -1.0
+    # the same for each link and obstacle: a link tested again (near one obstacle) skips
+    # the obstacles whose own gap still holds
+    since_o, reach_o = np.zeros((L, O)), np.full((L, O), -1.0)
     rate, held = np.empty(L + P), np.zeros(L + P, dtype=np.bool_)
     # pairs with a table: the edge parameter from which their next table walk may begin
     walk_from = np.full(P, -np.inf)
@@ -613,18 +618,30 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                 continue
             lc = lcenters[l]
             lr = l_radius[l] + w * l_below[l, 0]
-            gap = np.inf                    # from the link's bounding sphere to the world
             touch = False
+            # how far the link's clearance holds: the least over its obstacles of how far
+            # theirs does (one tested here from its gap, one held from where it was tested)
+            holds = np.inf
             for o in range(O):
                 if skip[l, o]:
                     continue
+                if coherent:
+                    left = reach_o[l, o] - abs(s_par - since_o[l, o])
+                    if left > w:                    # o's gap holds over this piece
+                        holds = min(holds, left)
+                        continue
                 if _apart(lc, o_cull[o], lr + o_cull[o, 3]):
                     if coherent:
-                        gap = min(gap, _dist(lc, o_cull[o]) - o_cull[o, 3] - l_radius[l])
+                        since_o[l, o] = s_par
+                        reach_o[l, o] = _reach(_dist(lc, o_cull[o]) - o_cull[o, 3] - l_radius[l],
+                                               rate[l])
+                        holds = min(holds, reach_o[l, o])
                     continue
                 d = _obstacle_gap(lc, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d)
                 if d > lr:
-                    gap = min(gap, d - l_radius[l])
+                    if coherent:
+                        since_o[l, o], reach_o[l, o] = s_par, _reach(d - l_radius[l], rate[l])
+                        holds = min(holds, reach_o[l, o])
                     continue
                 # the link's gap to o from the groups and spheres that clear it
                 near = np.inf
@@ -651,12 +668,14 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                         break
                 if touch:
                     break
-                gap = min(gap, max(near, d - l_radius[l]))
+                if coherent:
+                    since_o[l, o], reach_o[l, o] = s_par, _reach(max(near, d - l_radius[l]), rate[l])
+                    holds = min(holds, reach_o[l, o])
             if touch:
                 free = False
                 row[l] = 1
             elif coherent:
-                since[l], reach[l] = s_par, _reach(gap, rate[l])
+                since[l], reach[l] = s_par, holds
         # a piece to be written out with a link touching the world: a certain collision
         # there ends the edge before its pairs are tested. The witness reads only link
         # flags, so this is the one place it can find one: a piece written out with
