@@ -794,9 +794,8 @@ class CollisionChecker:
         """True if the uncertain pieces (k, 2) of the edge qa -> qb, with their sphere-layer
         failure flags (k, L + P), are free: touching pieces merged into runs, each certified
         for the bodies and pairs its pieces flag (_certify). The pieces are not halved by
-        the sphere layer first: the halves it clears take the exact layers' conservative
-        advancement over about as few steps as the whole pieces would (their steps follow
-        the clearance, not the pieces), while the halving tests them all again."""
+        the sphere layer first: that tested each of them again, and the halves it cleared
+        saved the exact layers less than it cost (BENCHMARKS.md, 2026-12-25 c)."""
         runs, run_flags = fast.merged_runs(pieces, flags)
         return all(self._certify(qa, qb, lo, hi, *self._split(f))
                    for (lo, hi), f in zip(runs, run_flags))

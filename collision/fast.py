@@ -56,8 +56,8 @@ numba compiles each once per argument types (an `njit` function is compiled once
 constant argument too: `_run(_STATES, ...)` and `_run(_PIECES, ...)` apart), and those on
 hot paths are forceinline, so LLVM inlines them where they are called (as `inline="always"`
 did at numba's level, which typed them again at every call site). `_run` is a kernel of its
-own, which Python calls for states_flags: only state_check and edge_check
-compile it in, since every kernel that calls it optimizes and generates its code once more.
+own, which Python calls for states_flags: only state_check and edge_check compile it in,
+since every kernel that calls it optimizes and generates its code once more.
 """
 
 from __future__ import annotations
