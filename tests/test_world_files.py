@@ -66,3 +66,24 @@ def test_a_moveit_world_is_read_again_when_a_mesh_of_its_urdf_is_rewritten(tmp_p
     _touch_later(tmp_path / "hand.stl")
     again = load_moveit_world(urdf)
     assert _mesh_extent(first) == 0.1 and _mesh_extent(again) == 0.3
+
+
+def test_the_world_hash_follows_every_file_the_world_was_read_from(tmp_path):
+    """provenance.world_hash covers the meshes too: an answer planned before a mesh was
+    rewritten does not claim the world of one planned after."""
+    from zenplan.pipeline import load_problem, world_hash_of
+    from zenplan.request import parse_request
+
+    _mesh_arm(tmp_path, 0.1)
+    toml = tmp_path / "w.toml"
+    toml.write_text((DATA / "planar2r_wall.toml").read_text().replace("planar2r.urdf", "arm.urdf"))
+    request = parse_request({"world": str(toml), "start": "start", "goal": "goal"})
+
+    def current() -> str:
+        return world_hash_of(request, load_problem(request).world)
+
+    first = current()
+    assert current() == first
+    trimesh.creation.box(extents=[0.2] * 3).export(tmp_path / "hand.stl")
+    _touch_later(tmp_path / "hand.stl")
+    assert current() != first

@@ -52,7 +52,6 @@ from zenplan.response import Response, joint_trajectory
 from zenplan.timing import applied_limits, limits_block, time_parameterize
 from zenplan.verify import verify_trajectory
 from zenplan.worlds import World, load_world
-from zenplan.worlds.builtin import builtin_worlds, resolve_world
 from zenplan.worlds.erd import PREFIX as ERD_PREFIX
 from zenplan.worlds.erd import erd_paths
 from zenplan.worlds.loader import attachment_from
@@ -471,12 +470,11 @@ def _named_files(request: Request) -> list[tuple[str, str]]:
 
 def world_hash_of(request: Request, world: World) -> str:
     """The `provenance.world_hash` of an answer to `request` planned in `world` (its loaded
-    world): a hash of the world's source files, its name and attached objects."""
-    paths = [Path(v) for _, v in _named_files(request)]
-    if isinstance(request.world, str) and request.world in builtin_worlds():
-        paths.append(resolve_world(request.world))
+    world): a hash of the files the request names and the world was read from (world file
+    or scene, URDF, SRDF, meshes: `World.files`), its name and attached objects."""
+    paths = [Path(v) for _, v in _named_files(request)] + [Path(f) for f in world.files]
     if world.robot.source:
-        paths.append(Path(world.robot.source))   # the URDF
+        paths.append(Path(world.robot.source))   # the URDF of a world built in code
     extra = json.dumps([request.world if isinstance(request.world, str) else None,
                         list(request.attached), list(world.robot.joint_names)])
     return world_hash(sorted(set(p for p in paths if p.is_file())), extra)
