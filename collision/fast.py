@@ -576,9 +576,10 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     # (|s - since| + w < reach)
     since, reach = np.zeros(L + P), np.empty(L + P)
     reach[:] = -1.0
-    # the same for each link and obstacle: a link tested again (near one obstacle) skips
-    # the obstacles whose own gap still holds
-    since_o, reach_o = np.zeros((L, O)), np.full((L, O), -1.0)
+    # the same for each link and obstacle along an edge: a link tested again (near one
+    # obstacle) skips the obstacles whose own gap still holds (no rows for lone states)
+    rows = L if coherent else 0
+    since_o, reach_o = np.zeros((rows, O)), np.full((rows, O), -1.0)
     rate, held = np.empty(L + P), np.zeros(L + P, dtype=np.bool_)
     # pairs with a table: the edge parameter from which their next table walk may begin
     walk_from = np.full(P, -np.inf)
@@ -632,16 +633,14 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                         continue
                 if _apart(lc, o_cull[o], lr + o_cull[o, 3]):
                     if coherent:
-                        since_o[l, o] = s_par
-                        reach_o[l, o] = _reach(_dist(lc, o_cull[o]) - o_cull[o, 3] - l_radius[l],
-                                               rate[l])
-                        holds = min(holds, reach_o[l, o])
+                        gap = _dist(lc, o_cull[o]) - o_cull[o, 3] - l_radius[l]
+                        holds = min(holds, _held(since_o, reach_o, l, o, s_par, gap, rate[l]))
                     continue
                 d = _obstacle_gap(lc, o, B, C, box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d)
                 if d > lr:
                     if coherent:
-                        since_o[l, o], reach_o[l, o] = s_par, _reach(d - l_radius[l], rate[l])
-                        holds = min(holds, reach_o[l, o])
+                        gap = d - l_radius[l]
+                        holds = min(holds, _held(since_o, reach_o, l, o, s_par, gap, rate[l]))
                     continue
                 # the link's gap to o from the groups and spheres that clear it
                 near = np.inf
@@ -669,8 +668,8 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                 if touch:
                     break
                 if coherent:
-                    since_o[l, o], reach_o[l, o] = s_par, _reach(max(near, d - l_radius[l]), rate[l])
-                    holds = min(holds, reach_o[l, o])
+                    gap = max(near, d - l_radius[l])
+                    holds = min(holds, _held(since_o, reach_o, l, o, s_par, gap, rate[l]))
             if touch:
                 free = False
                 row[l] = 1
@@ -777,6 +776,13 @@ def _reach(gap, rate):
     if not gap > 0:
         return -1.0
     return gap / rate if rate > 0 else np.inf
+
+
+@_inlined
+def _held(since, reach, l, o, s, gap, rate):
+    """Note link l's gap (m) to obstacle o found at edge parameter s; how far it holds."""
+    since[l, o], reach[l, o] = s, _reach(gap, rate)
+    return reach[l, o]
 
 
 def states_flags(Q, floats, ints, flags):

@@ -32,11 +32,6 @@ def stamp(path: str | Path | None) -> tuple[int, int] | None:
     return stat.st_mtime_ns, stat.st_size
 
 
-def mesh_files(shapes: Iterable[Shape]) -> tuple[str, ...]:
-    """The mesh files (absolute paths, each once, in order) the shapes were read from."""
-    return tuple(dict.fromkeys(s.source for s in shapes if s.kind == "mesh" and s.source))
-
-
 def robot_files(robot: Robot, srdf: str | Path | None = None) -> tuple[str, ...]:
     """The robot's URDF, its SRDF (when given) and the meshes of its collision geometry."""
     return world_files(None, robot, srdf)
@@ -48,7 +43,8 @@ def world_files(source: str | Path | None, robot: Robot, srdf: str | Path | None
     robot's URDF and SRDF, and the meshes of the robot's geometry and of `shapes` (the
     obstacles' and attached objects')."""
     named = [str(f) for f in (source, robot.source, srdf) if f]
-    meshes = mesh_files([*(g.shape for g in robot.geometries), *shapes])
+    meshes = [s.source for s in (*(g.shape for g in robot.geometries), *shapes)
+              if s.kind == "mesh" and s.source]
     return tuple(dict.fromkeys([*named, *meshes]))
 
 

@@ -14,6 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from zenplan.errors import WorldFileError
+from zenplan.worlds.files import stamp
 from zenplan.worlds.model import SHAPE_KINDS, Shape
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".glb", ".gltf", ".off", ".dae")
@@ -103,16 +104,15 @@ def shape_from(table: dict, where: str, base_dir: Path | None) -> Shape:
 def load_mesh(path: Path, scale=(1.0, 1.0, 1.0), convex: bool = False, where: str = "") -> Shape:
     """A triangle mesh (STL, OBJ, PLY, GLB, ...) as a mesh Shape, scale applied."""
     path = Path(path).resolve()
-    try:
-        stat = path.stat()
-    except OSError:
-        raise WorldFileError(f"{where}mesh file {path} not found") from None
+    stamped = stamp(path)
+    if stamped is None:
+        raise WorldFileError(f"{where}mesh file {path} not found")
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise WorldFileError(f"{where}mesh {path.name} is not a supported mesh format "
                              f"({', '.join(MESH_SUFFIXES)})")
     if not all(s > 0 and math.isfinite(s) for s in scale):
         raise WorldFileError(f"{where}scale must be positive, got {list(scale)}")
-    vertices, faces = _read_mesh(str(path), (stat.st_mtime_ns, stat.st_size), where or str(path))
+    vertices, faces = _read_mesh(str(path), stamped, where or str(path))
     vertices = vertices * np.asarray(scale)
     vertices.setflags(write=False)
     return Shape("mesh", vertices=vertices, faces=faces, convex=convex, source=str(path))
