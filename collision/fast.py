@@ -544,6 +544,14 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     likewise, so a link tested again because one obstacle is near skips the obstacles whose
     own gap still holds; the link's own stretch is the least of theirs.
 
+    A link's sphere found touching an obstacle (a pair's two spheres found touching) is
+    tested first at the next state, where it usually touches again: the same flag, without
+    the search for it (a link near contact along a stretch of an edge, a wrist folded over
+    the forearm). The flags are those of the full test: a touching sphere lies within its
+    group and link, so no test the search would make first could have cleared them, and an
+    obstacle whose gap holds over the piece is not asked. Kernel time on the recorded Panda
+    and UR5 planning calls 0.97x and 0.87x, their pieces and flags unchanged.
+
     The one compiled function holding the sphere test: called from Python (states_flags)
     and linked into state_check and edge_check, each call with the same argument types
     (`_STATES`, `_PIECES`, np.bool_ for witness) so that it compiles once.
@@ -592,6 +600,9 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     # centres computed at the current state: groups of link l (lstamp[l]), spheres of group g
     lstamp, gstamp = np.zeros(L, dtype=np.int64), np.zeros(G, dtype=np.int64)
     qbuf = np.empty(qa.shape[0])
+    # what last touched (-1: nothing; see the docstring): row l (obstacle, group, sphere) of
+    # link l, row L + p (group a, sphere a, group b, sphere b) of pair p
+    touched = np.full((L + P, 4), -1)
     count, s_par = 0, 0.0
     for i in range(Q.shape[0] if mode == _STATES else piece_s.shape[0]):
         state = i + 1           # the stamp of centres computed at this state
@@ -620,6 +631,20 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
             lc = lcenters[l]
             lr = l_radius[l] + w * l_below[l, 0]
             touch = False
+            # the sphere that touched last, unless its obstacle's gap holds (then the loop
+            # below would not test it)
+            o = touched[l, 0]
+            if o >= 0 and not (coherent and reach_o[l, o] - abs(s_par - since_o[l, o]) > w):
+                g, sp = touched[l, 1], touched[l, 2]
+                _place_once(T, l_joint[l], g_first[g], g_last[g], s_local, centers, gstamp,
+                            g, state)
+                _growth_once(g, dq, sweep, g_below, gready)
+                if (_obstacle_gap(centers[sp], o, B, C, box_c, box_r, box_h, cap_a, cap_b,
+                                  cap_r, hs_n, hs_d) <= s_radius[sp] + w * g_below[g, 0]):
+                    free = False
+                    row[l] = 1
+                    continue
+                touched[l, 0] = -1
             # how far the link's clearance holds: the least over its obstacles of how far
             # theirs does (one tested here from its gap, one held from where it was tested)
             holds = np.inf
@@ -661,6 +686,7 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                                            cap_b, cap_r, hs_n, hs_d)
                         if ds <= s_radius[s] + grow:
                             touch = True
+                            touched[l, 0], touched[l, 1], touched[l, 2] = o, g, s
                             break
                         near = min(near, ds - s_radius[s])
                     if touch:
@@ -713,6 +739,23 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                         since[L + p], reach[L + p] = s_par, _reach(bound, rate[L + p])
                     continue
                 pgap = bound
+            last = touched[L + p]
+            if last[0] >= 0:       # the sphere pair that touched last
+                ga, sa, gb, sb = last[0], last[1], last[2], last[3]
+                _place_once(T, l_joint[la], g_first[ga], g_last[ga], s_local, centers, gstamp,
+                            ga, state)
+                _place_once(T, l_joint[lb], g_first[gb], g_last[gb], s_local, centers, gstamp,
+                            gb, state)
+                _growth_once(ga, dq, sweep, g_below, gready)
+                _growth_once(gb, dq, sweep, g_below, gready)
+                apart, _ = _clears(centers[sa], centers[sb], s_radius[sa] + w * g_below[ga, c]
+                                   + s_radius[sb] + w * g_below[gb, c], 0.0, 0.0, coherent,
+                                   np.inf)
+                if not apart:
+                    free = False
+                    row[L + p] = 1
+                    continue
+                last[0] = -1
             for l in (la, lb):
                 _place_once(T, l_joint[l], l_gfirst[l], l_glast[l], g_local, gcenters,
                             lstamp, l, state)
@@ -750,6 +793,8 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                                                   s_radius[sb], coherent, near)
                             if not apart:
                                 touch = True
+                                touched[L + p, 0], touched[L + p, 1] = ga, sa
+                                touched[L + p, 2], touched[L + p, 3] = gb, sb
                                 break
                         if touch:
                             break
