@@ -136,6 +136,18 @@ class _EdgeValidator(ob.MotionValidator):
         return True
 
 
+def _bypass_certified(waypoints: np.ndarray, certified: set) -> np.ndarray:
+    """The (N, dof) waypoints without each one between the last kept and the next when the
+    straight motion between those two is in `certified` (edge keys of motions certified
+    free, to the bit): the path stays certified and is no longer."""
+    kept = [waypoints[0]]
+    for i in range(1, len(waypoints) - 1):
+        if _edge_key(kept[-1], waypoints[i + 1]) not in certified:
+            kept.append(waypoints[i])
+    kept.append(waypoints[-1])
+    return np.array(kept)
+
+
 def _edge_key(qa: np.ndarray, qb: np.ndarray) -> tuple[bytes, bytes]:
     return min((qa.tobytes(), qb.tobytes()), (qb.tobytes(), qa.tobytes()))
 
@@ -320,6 +332,10 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     waypoints = np.array(_path_states(path, dof))
     end = goals[np.argmin(np.abs(goals - waypoints[-1]).max(axis=1))]
     waypoints[0], waypoints[-1] = start, end
+    # a waypoint between two whose straight motion the validator certified goes: the time
+    # law stops at every waypoint, and the rope shortcut leaves points of its subdivision
+    # on straight stretches (a third of the UR5's box and cage waypoints)
+    waypoints = _bypass_certified(waypoints, validator.certified)
     # re-validation: every edge of the returned path certified free, by the validator when it
     # certified this very edge (same end states to the bit), else here (the ends replaced
     # by the request's start and goal, say)

@@ -331,3 +331,22 @@ def test_the_edge_validator_answers_a_repeated_edge_from_memory_either_way(world
         assert validator.checkMotion(b, a) is expected
         assert validator.checkMotion(a, b) is expected
         assert validator.edges == before + 1
+
+
+def test_a_waypoint_between_the_ends_of_a_certified_motion_is_dropped():
+    """The returned path loses each waypoint between two whose straight motion the validator
+    certified (the time law stops at every waypoint); the ends stay, and one the certified
+    motions do not bypass stays."""
+    from zenplan.planner.ompl_planner import _bypass_certified, _edge_key
+
+    a, c, d = (np.array([x, 0.0]) for x in (0.0, 2.0, 3.0))
+    middle = a + 0.5 * (c - a)
+    path = np.array([a, middle, c, d])
+    np.testing.assert_array_equal(_bypass_certified(path, set()), path)
+    np.testing.assert_array_equal(_bypass_certified(path, {_edge_key(c, a)}), [a, c, d])
+    # each bypass starts at the last waypoint kept
+    np.testing.assert_array_equal(_bypass_certified(path, {_edge_key(a, c), _edge_key(a, d)}),
+                                  [a, d])
+    np.testing.assert_array_equal(_bypass_certified(path, {_edge_key(middle, d)}),
+                                  [a, middle, d])
+    np.testing.assert_array_equal(_bypass_certified(np.array([a, d]), {_edge_key(a, d)}), [a, d])
