@@ -42,6 +42,9 @@ ROPE_DELTA = 2.0
 # every LAZY_CLEAR_EVERY-th failure it begins again from empty trees instead, so that a
 # subtree reached through a failed edge cannot keep offering paths
 LAZY_CLEAR_EVERY = 3
+# rad: a waypoint this close to the straight motion between its neighbours lies on it (the
+# rope shortcut's subdivision points are within 1e-15 of theirs)
+COLLINEAR = 1e-9
 
 
 class _EdgeValidator(ob.MotionValidator):
@@ -136,16 +139,33 @@ class _EdgeValidator(ob.MotionValidator):
         return True
 
 
-def _bypass_certified(waypoints: np.ndarray, certified: set) -> np.ndarray:
+def _bypass_certified(waypoints: np.ndarray, validator: _EdgeValidator) -> np.ndarray:
     """The (N, dof) waypoints without each one between the last kept and the next when the
-    straight motion between those two is in `certified` (edge keys of motions certified
-    free, to the bit): the path stays certified and is no longer."""
+    straight motion between those two is certified: already (validator.certified, to the
+    bit), or, when the waypoint lies on it (a point of a straight stretch, within
+    COLLINEAR rad), by the validator now (one check in place of the two its halves would
+    get). The path stays certified and is no longer."""
     kept = [waypoints[0]]
     for i in range(1, len(waypoints) - 1):
-        if _edge_key(kept[-1], waypoints[i + 1]) not in certified:
-            kept.append(waypoints[i])
+        a, m, b = kept[-1], waypoints[i], waypoints[i + 1]
+        if _edge_key(a, b) in validator.certified:
+            continue
+        if _on_segment(m, a, b) and validator.certify_path([a, b]):
+            continue
+        kept.append(m)
     kept.append(waypoints[-1])
     return np.array(kept)
+
+
+def _on_segment(m: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether m lies on the straight motion a -> b, strictly between its ends, within
+    COLLINEAR rad in every joint."""
+    u = b - a
+    length = float(np.dot(u, u))
+    if length == 0.0:
+        return False
+    t = float(np.dot(m - a, u)) / length
+    return 0.0 < t < 1.0 and float(np.abs(a + t * u - m).max()) <= COLLINEAR
 
 
 def _edge_key(qa: np.ndarray, qb: np.ndarray) -> tuple[bytes, bytes]:
@@ -335,7 +355,7 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     # a waypoint between two whose straight motion the validator certified goes: the time
     # law stops at every waypoint, and the rope shortcut leaves points of its subdivision
     # on straight stretches (a third of the UR5's box and cage waypoints)
-    waypoints = _bypass_certified(waypoints, validator.certified)
+    waypoints = _bypass_certified(waypoints, validator)
     # re-validation: every edge of the returned path certified free, by the validator when it
     # certified this very edge (same end states to the bit), else here (the ends replaced
     # by the request's start and goal, say)

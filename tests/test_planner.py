@@ -333,20 +333,26 @@ def test_the_edge_validator_answers_a_repeated_edge_from_memory_either_way(world
         assert validator.edges == before + 1
 
 
-def test_a_waypoint_between_the_ends_of_a_certified_motion_is_dropped():
-    """The returned path loses each waypoint between two whose straight motion the validator
-    certified (the time law stops at every waypoint); the ends stay, and one the certified
-    motions do not bypass stays."""
-    from zenplan.planner.ompl_planner import _bypass_certified, _edge_key
+def test_a_waypoint_between_the_ends_of_a_certified_motion_is_dropped(world):
+    """The returned path loses each waypoint between two whose straight motion is certified
+    (the time law stops at every waypoint): already, or, for a waypoint on that motion, by
+    the validator then; the ends stay, and so does a corner the certified motions do not
+    bypass."""
+    from zenplan.planner.ompl_planner import _bypass_certified, _edge_key, _new_setup
 
-    a, c, d = (np.array([x, 0.0]) for x in (0.0, 2.0, 3.0))
+    validator = _new_setup(CollisionChecker(world), PlannerOptions()).validator
+    a = world.configurations["start"]
+    c, d = a + np.array([0.02, 0.0]), a + np.array([0.02, 0.03])
     middle = a + 0.5 * (c - a)
     path = np.array([a, middle, c, d])
-    np.testing.assert_array_equal(_bypass_certified(path, set()), path)
-    np.testing.assert_array_equal(_bypass_certified(path, {_edge_key(c, a)}), [a, c, d])
-    # each bypass starts at the last waypoint kept
-    np.testing.assert_array_equal(_bypass_certified(path, {_edge_key(a, c), _edge_key(a, d)}),
-                                  [a, d])
-    np.testing.assert_array_equal(_bypass_certified(path, {_edge_key(middle, d)}),
-                                  [a, middle, d])
-    np.testing.assert_array_equal(_bypass_certified(np.array([a, d]), {_edge_key(a, d)}), [a, d])
+    # the point on a -> c goes, once the validator certifies a -> c; the corner c stays
+    np.testing.assert_array_equal(_bypass_certified(path, validator), [a, c, d])
+    assert _edge_key(a, c) in validator.certified and _edge_key(a, d) not in validator.certified
+    # a motion certified already bypasses a corner too (each bypass from the last kept)
+    validator.certified.add(_edge_key(d, a))
+    np.testing.assert_array_equal(_bypass_certified(path, validator), [a, d])
+    # a waypoint on a motion the validator refuses stays
+    validator.certified.clear()
+    validator.refused.add(_edge_key(a, c))
+    np.testing.assert_array_equal(_bypass_certified(path, validator), path)
+    np.testing.assert_array_equal(_bypass_certified(path[[0, 3]], validator), path[[0, 3]])
