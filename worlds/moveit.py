@@ -42,11 +42,12 @@ class MoveItProblem:
 
 
 def read_yaml(path: Path, what: str) -> dict:
-    import yaml
+    import yaml        # here, with its reader: a one-shot plan of a built-in world needs neither
+
+    from zenplan.worlds.fast_yaml import safe_load
 
     try:
-        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-        data = yaml.load(Path(path).read_text(), Loader=loader)
+        data = safe_load(Path(path).read_text())
     except (OSError, UnicodeDecodeError) as e:
         raise WorldFileError(f"{path}: cannot read {what}: {e}") from None
     except yaml.YAMLError as e:
