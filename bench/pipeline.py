@@ -8,9 +8,11 @@ Every request runs in this process, one at a time, with default options but the 
 rrtconnect, one attempt (over a MoveIt request's planner_id and num_planning_attempts),
 then toppra, torque check, 1 kHz verification, tracking; after one untimed request per world
 source (numba's compiled code and the robot loaded, as in a running server). Prints per
-family: solved, median and p95 of every stage and of the whole answer (ms), and the ratio of
-the whole answer's median to the plan stage's; then where the plan stage's collision time
-went, layer by layer (planner_stats.collision_layers).
+family: solved, median and p95 of every stage and of the whole answer (ms), the ratio of the
+whole answer's median to the plan stage's and the median trajectory duration (s); then where
+the plan stage's collision time went, layer by layer (planner_stats.collision_layers).
+--json writes per response: family, id, status, timings_ms, and (solved) the planner's solve
+(solve_ms), the path's waypoints and the trajectory's duration_s.
 """
 
 from __future__ import annotations
@@ -65,7 +67,8 @@ def measure(problems: list[tuple[str, dict]]) -> dict[str, list[dict]]:
 
 
 def table(results: dict[str, list[dict]]) -> str:
-    head = ["family", "solved"] + [f"{c} p50/p95" for c in COLUMNS] + ["total / plan"]
+    head = ["family", "solved"] + [f"{c} p50/p95" for c in COLUMNS] + ["total / plan",
+                                                                       "trajectory s p50"]
     lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for family, answers in results.items():
         solved = sum(a["status"] == "SUCCESS" for a in answers)
@@ -81,6 +84,8 @@ def table(results: dict[str, list[dict]]) -> str:
                 cells.append("-")
         ratio = medians.get("total", np.nan) / medians.get("plan", np.nan)
         cells.append(f"{ratio:.2f}")
+        durations = [d for d in map(_duration, answers) if d is not None]
+        cells.append(f"{np.median(durations):.2f}" if durations else "-")
         lines.append("| " + " | ".join(cells) + " |")
         failed = collections.Counter(a["status"] for a in answers if a["status"] != "SUCCESS")
         if failed:
@@ -148,11 +153,27 @@ def chosen_problems(args: argparse.Namespace, parser: argparse.ArgumentParser
     return problems
 
 
+def _duration(answer: dict) -> float | None:
+    """The answer's trajectory duration (s), None without a trajectory."""
+    t = (answer.get("trajectory") or {}).get("t")
+    return float(t[-1]) if t is not None and len(t) else None
+
+
+def _row(family: str, answer: dict) -> dict:
+    """The --json line of one answer."""
+    row = {"family": family, "id": answer.get("id"), "status": answer["status"],
+           "timings_ms": answer["timings_ms"]}
+    if answer["status"] == "SUCCESS":
+        row.update(solve_ms=1e3 * answer["planner_stats"]["planning_time_s"],
+                   waypoints=len(answer["path"]), duration_s=_duration(answer))
+    return row
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_problem_arguments(parser)
-    parser.add_argument("--json", type=Path, help="also write every response's status and "
-                        "timings here (JSONL)")
+    parser.add_argument("--json", type=Path, help="also write every response's status, "
+                        "timings, solve, waypoints and duration here (JSONL)")
     args = parser.parse_args(argv)
     problems = chosen_problems(args, parser)
     results = measure(problems)
@@ -163,8 +184,7 @@ def main(argv: list[str] | None = None) -> int:
         with args.json.open("w") as f:
             for family, answers in results.items():
                 for a in answers:
-                    f.write(json.dumps({"family": family, "id": a.get("id"), "status": a["status"],
-                                        "timings_ms": a["timings_ms"]}) + "\n")
+                    f.write(json.dumps(_row(family, a)) + "\n")
     return 0
 
 

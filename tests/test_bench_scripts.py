@@ -3,6 +3,7 @@ instrument (README, BENCHMARKS.md), and one that no longer runs after an interfa
 (bench/dynamics.py did) is found here rather than by the next person measuring."""
 
 import importlib.util
+import json
 import subprocess
 import sys
 
@@ -22,10 +23,15 @@ def bench(script: str, *args: str, timeout: float = 180) -> str:
     return out.stdout
 
 
-def test_pipeline_prints_every_stage_of_a_built_in_world():
-    out = bench("pipeline.py", "--worlds", "planar2r_wall", "--runs", "1", "--mbm", "")
+def test_pipeline_prints_every_stage_of_a_built_in_world(tmp_path):
+    rows = tmp_path / "rows.jsonl"
+    out = bench("pipeline.py", "--worlds", "planar2r_wall", "--runs", "1", "--mbm", "",
+                "--json", str(rows))
     assert "| planar2r_wall | 1/1 |" in out
-    assert "total / plan" in out and "spheres share" in out
+    assert "total / plan" in out and "trajectory s p50" in out and "spheres share" in out
+    (row,) = [json.loads(line) for line in rows.read_text().splitlines()]
+    assert row["status"] == "SUCCESS" and row["timings_ms"]["total"] > 0
+    assert row["solve_ms"] > 0 and row["waypoints"] >= 3 and row["duration_s"] > 0
 
 
 def test_pipeline_says_why_requests_were_not_solved(tmp_path):
