@@ -352,9 +352,10 @@ def plan_ompl(checker: CollisionChecker, start: np.ndarray, goals: np.ndarray,
     waypoints = np.array(_path_states(path, dof))
     end = goals[np.argmin(np.abs(goals - waypoints[-1]).max(axis=1))]
     waypoints[0], waypoints[-1] = start, end
-    # a waypoint between two whose straight motion the validator certified goes: the time
-    # law stops at every waypoint, and the rope shortcut leaves points of its subdivision
-    # on straight stretches (a third of the UR5's box and cage waypoints)
+    # a waypoint goes where the straight motion between its neighbours is certified (or,
+    # the waypoint lying on it, gets certified): the time law stops at every waypoint, and
+    # the rope shortcut leaves points of its subdivision on straight stretches (a quarter
+    # of the interior waypoints of the UR5's box and cage answers)
     waypoints = _bypass_certified(waypoints, validator)
     # re-validation: every edge of the returned path certified free, by the validator when it
     # certified this very edge (same end states to the bit), else here (the ends replaced
