@@ -634,7 +634,7 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
             # the sphere that touched last, unless its obstacle's gap holds (then the loop
             # below would not test it)
             o = touched[l, 0]
-            if o >= 0 and not (coherent and reach_o[l, o] - abs(s_par - since_o[l, o]) > w):
+            if o >= 0 and not (coherent and _gap_left(since_o, reach_o, l, o, s_par) > w):
                 g, sp = touched[l, 1], touched[l, 2]
                 _place_once(T, l_joint[l], g_first[g], g_last[g], s_local, centers, gstamp,
                             g, state)
@@ -652,7 +652,7 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                 if skip[l, o]:
                     continue
                 if coherent:
-                    left = reach_o[l, o] - abs(s_par - since_o[l, o])
+                    left = _gap_left(since_o, reach_o, l, o, s_par)
                     if left > w:                    # o's gap holds over this piece
                         holds = min(holds, left)
                         continue
@@ -748,9 +748,9 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
                             gb, state)
                 _growth_once(ga, dq, sweep, g_below, gready)
                 _growth_once(gb, dq, sweep, g_below, gready)
-                apart, _ = _clears(centers[sa], centers[sb], s_radius[sa] + w * g_below[ga, c]
-                                   + s_radius[sb] + w * g_below[gb, c], 0.0, 0.0, coherent,
-                                   np.inf)
+                wa, wb = w * g_below[ga, c], w * g_below[gb, c]     # as the search grows them
+                apart, _ = _clears(centers[sa], centers[sb], s_radius[sa] + wa + s_radius[sb] + wb,
+                                   0.0, 0.0, coherent, np.inf)
                 if not apart:
                     free = False
                     row[L + p] = 1
@@ -821,6 +821,13 @@ def _reach(gap, rate):
     if not gap > 0:
         return -1.0
     return gap / rate if rate > 0 else np.inf
+
+
+@_inlined
+def _gap_left(since, reach, l, o, s):
+    """How far past edge parameter s the gap of link l to obstacle o noted last still holds
+    (> the piece's half width: the piece is clear of o)."""
+    return reach[l, o] - abs(s - since[l, o])
 
 
 @_inlined

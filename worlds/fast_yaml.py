@@ -38,6 +38,9 @@ class _Unsupported(Exception):
     """A feature safe_load leaves to PyYAML."""
 
 
+_NO_KEY = object()          # a mapping's pending key before its key event
+
+
 def safe_load(text: str):
     """yaml.load(text, Loader=yaml.CSafeLoader): the same value, or the same YAMLError."""
     try:
@@ -91,8 +94,6 @@ def _build(text: str):
             top[1] = _NO_KEY
     return None if root is _NO_KEY else root
 
-
-_NO_KEY = object()
 
 
 def _anchor(anchors: dict, name: str | None, value) -> None:
