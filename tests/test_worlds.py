@@ -282,3 +282,35 @@ def test_a_link_and_a_joint_of_one_name_load_and_the_link_is_meant(tmp_path):
     tool = [f for f in range(len(model.frames)) if model.frames[f].name == "tool"
             and model.frames[f].type == pin.FrameType.BODY][0]
     np.testing.assert_allclose(data.oMf[tool].translation, goal.position, atol=2e-3)
+
+
+def test_srdf_group_states_name_configurations_of_a_urdf_world(tmp_path):
+    """A world given as URDF + SRDF ({"urdf", "srdf"}, and so erd:NAME) offers the SRDF's
+    group states as named starts and goals: those of its planning group that set every
+    planning joint (any group's without a group); a state setting only some is not one."""
+    from zenplan.pipeline import load_problem
+    from zenplan.request import parse_request
+
+    arm = [f"arm7_joint{i}" for i in range(1, 8)]
+    ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+    bent = [0.3, -0.5, 0.2, -2.0, 0.1, 1.8, 0.6]
+
+    def state(group, name, values, joints=arm):
+        body = "".join(f'<joint name="{j}" value="{v}"/>' for j, v in zip(joints, values))
+        return f'<group_state name="{name}" group="{group}">{body}</group_state>'
+
+    srdf = tmp_path / "arm7.srdf"
+    srdf.write_text(
+        '<robot name="arm7"><group name="arm"><chain base_link="arm7_link0" '
+        'tip_link="arm7_link7"/></group><group name="other"><joint name="arm7_joint1"/>'
+        f'</group>{state("arm", "ready", ready)}{state("other", "bent", bent)}'
+        f'{state("arm", "wrist", [0.5], ["arm7_joint7"])}</robot>')
+    urdf = str(DATA_DIR / "arm7.urdf")
+    for group, names in (("arm", {"ready"}), (None, {"ready", "bent"})):
+        world = {"urdf": urdf, "srdf": str(srdf), **({"group": group} if group else {})}
+        problem = load_problem(parse_request({"world": world, "start": "ready", "goal": "ready"}))
+        assert set(problem.world.configurations) == names
+        np.testing.assert_array_equal(problem.start, ready)
+    with pytest.raises(Exception, match="no configuration 'wrist'; it defines: bent, ready"):
+        load_problem(parse_request({"world": {"urdf": urdf, "srdf": str(srdf)},
+                                    "start": "wrist", "goal": "ready"}))

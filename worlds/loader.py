@@ -21,7 +21,7 @@ from zenplan.worlds.files import FileCache, world_files
 from zenplan.worlds.geometry import SHAPE_KEYS, number, pose_from, shape_from, vector
 from zenplan.worlds.model import Attachment, Placed, World
 from zenplan.worlds.payload import with_payload
-from zenplan.worlds.srdf import load_srdf
+from zenplan.worlds.srdf import load_srdf, named_states
 from zenplan.worlds.urdf import load_robot
 
 _TOP_KEYS = {"name", "description", "robot", "obstacles", "attached", "configurations", "padding"}
@@ -124,10 +124,9 @@ def _world(path: Path, data: dict) -> World:
         q = np.asarray(vector(data["configurations"], name, robot.dof, f"{path}: configurations."))
         q.setflags(write=False)
         configurations[name] = q
-    if srdf is not None and robot_data.get("group"):
-        for (group, name), joints in srdf.group_states.items():
-            if group == robot_data["group"] and set(robot.joint_names) <= set(joints):
-                configurations.setdefault(name, np.array([joints[j] for j in robot.joint_names]))
+    if srdf is not None:        # the SRDF's group states that set every planning joint
+        for name, q in named_states(srdf, robot_data.get("group"), robot.joint_names).items():
+            configurations.setdefault(name, q)
 
     allowed = set()
     for pair in robot_data.get("allowed_collisions", []):

@@ -21,7 +21,7 @@ from zenplan.worlds.files import FileCache, robot_files, world_files
 from zenplan.worlds.geometry import pose_matrix
 from zenplan.worlds.model import Attachment, Placed, Robot, Shape, World
 from zenplan.worlds.payload import with_payload
-from zenplan.worlds.srdf import load_srdf
+from zenplan.worlds.srdf import Srdf, load_srdf, named_states
 from zenplan.worlds.urdf import load_robot
 
 
@@ -182,14 +182,18 @@ def _quaternion_of(pose: np.ndarray) -> np.ndarray:
     return np.array([q.x, q.y, q.z, q.w])
 
 
-# robots and worlds kept while none of the files they were read from is rewritten
-_ROBOTS, _WORLDS = FileCache(16), FileCache(64)
+# SRDFs, robots and worlds kept while none of the files they were read from is rewritten
+_SRDFS, _ROBOTS, _WORLDS = FileCache(16), FileCache(16), FileCache(64)
+
+
+def _srdf(srdf: str) -> Srdf:
+    return _SRDFS.get(srdf, lambda: load_srdf(Path(srdf)), lambda _: (srdf,))
 
 
 def _robot(urdf: str, srdf: str | None, group: str | None, locked: tuple) -> Robot:
     return _ROBOTS.get(
         (urdf, srdf, group, locked),
-        lambda: load_robot(Path(urdf), srdf=load_srdf(Path(srdf)) if srdf else None,
+        lambda: load_robot(Path(urdf), srdf=_srdf(srdf) if srdf else None,
                            group=group, joint_values=dict(locked)),
         lambda robot: robot_files(robot, srdf))
 
@@ -210,7 +214,8 @@ def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None
     """A world from a URDF (+ SRDF) and an optional MoveIt planning scene.
 
     joint_values (rad/m) lock the joints outside `group`; they default to the scene's
-    robot state.
+    robot state. The world's named configurations are the SRDF's group states that set
+    every planning joint (`srdf.named_states`: `home` for a group that defines it).
     """
     data = read_yaml(scene, "MoveIt planning scene") if scene else {}
     values = _joint_state(data.get("robot_state"), f"{scene}: robot_state")
@@ -246,7 +251,8 @@ def moveit_world(urdf: Path, srdf: Path | None = None, scene: Path | None = None
                 allowed.add(frozenset((a, b)))
     name = Path(scene).stem if scene else robot.name
     return World(name=name, robot=with_payload(robot, tuple(attachments)), obstacles=tuple(obstacles),
-                 configurations=MappingProxyType({}),
+                 configurations=MappingProxyType(
+                     named_states(_srdf(srdf_key), group, robot.joint_names) if srdf_key else {}),
                  allowed_collisions=frozenset(allowed), attachments=tuple(attachments),
                  source=str(scene or urdf),
                  files=world_files(scene, robot, srdf_key,

@@ -6,6 +6,8 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from zenplan.errors import WorldFileError
 
 
@@ -54,3 +56,19 @@ def load_srdf(path: Path) -> Srdf:
         except (TypeError, ValueError):
             raise WorldFileError(f"{path}: group_state {s.get('name')} has a non-numeric value") from None
     return Srdf(disabled_pairs=frozenset(pairs), groups=groups, group_states=states)
+
+
+def named_states(srdf: Srdf, group: str | None, joint_names) -> dict[str, np.ndarray]:
+    """The SRDF's group states that can name a configuration of a robot planning
+    `joint_names`: every state that sets each of those joints, of `group` when one is given
+    (the planning group), of any group otherwise (a robot planning every actuated joint: the
+    Panda's `default` of its group arm_and_hand). {name: (dof,) rad or m, in joint_names
+    order, read-only}; a name two groups give is the first's."""
+    named = {}
+    for (of_group, name), joints in srdf.group_states.items():
+        if (group is None or of_group == group) and set(joint_names) <= set(joints):
+            if name not in named:
+                q = np.array([joints[j] for j in joint_names], dtype=np.float64)
+                q.setflags(write=False)
+                named[name] = q
+    return named
