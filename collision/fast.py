@@ -1330,7 +1330,8 @@ def state_check(Q, lower, upper, floats, ints, flags):
     return 2
 
 
-@njit(cache=True)
+# nogil: verification runs beside the tracking simulation's thread (zenplan.pipeline)
+@njit(cache=True, nogil=True)
 def clearance_bounds(Q, floats, ints, refine_below, world, pairs_out):
     """Lower bounds from the spheres on clearances at each state Q[i] (N, dof):
     world[i, l, o] (m) from link l to sphere-layer obstacle o (its bounding shape, padding

@@ -694,7 +694,9 @@ def _rnea_one(body, q, qd, qdd):
     return tau
 
 
-@njit(cache=True)
+# nogil: the torque checks on the verification grid run beside the tracking simulation's
+# thread, which needs the GIL for its set-up and between its kernel calls
+@njit(cache=True, nogil=True)
 def _rnea_many(body, q, qd, qdd):
     rot, trans, pose_rot, pose_trans, motion, vel, acc, force = _rnea_scratch(body[0].size)
     tau = np.empty(q.shape)

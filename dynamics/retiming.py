@@ -140,7 +140,7 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
            path=None, velocity_limit=None, acceleration_limit=None, dt: float | None = None,
            max_slowdown: float = 10.0, check_dt: float = CHECK_DT,
            joint_names: tuple[str, ...] | None = None,
-           on_candidate: Callable[[Trajectory], None] | None = None) -> Retimed:
+           on_candidate: Callable[[Trajectory, Trajectory], None] | None = None) -> Retimed:
     """A torque-feasible timing of a trajectory, or of a path, for `model`.
 
     path_or_traj: a Trajectory, or (N, dof) rad waypoints of a piecewise-linear path.
@@ -153,9 +153,11 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
     joint_names: (dof,) names for the messages (indices when None); on_candidate: called
     with a trajectory about to be checked on the check grid that will likely pass (it is
     then returned as it is): the input when its torques at its samples stay within
-    LIKELY_FEASIBLE of the limits, TOPP-RA's torque-limited one (each round's); lets a
-    caller begin work on it meanwhile (the pipeline's tracking simulation, which it stops
-    when another follows).
+    LIKELY_FEASIBLE of the limits, TOPP-RA's torque-limited one (each round's), and with
+    its samples on the check grid (`resampled(trajectory, check_dt)`, which the check
+    goes on with); lets a caller begin work on it meanwhile (the pipeline's tracking
+    simulation, which it stops when another follows, and which takes its reference from
+    those samples rather than evaluating the law again).
 
     A trajectory with a law is checked at its law resampled every check_dt s (1 kHz), one
     without at its samples. A feasible input comes back UNCHANGED. Otherwise TOPP-RA with the
@@ -204,8 +206,13 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
     def name(j: int) -> str:
         return repr(joint_names[j]) if joint_names is not None else str(j)
 
-    def check(candidate: Trajectory) -> FeasibilityReport:
-        return check_torque(model, lim, resampled(candidate, check_dt), friction=friction)
+    def check(candidate: Trajectory, offer: bool = False) -> FeasibilityReport:
+        """The torques of candidate on the check grid; offer: it goes to on_candidate
+        first, with its samples there."""
+        samples = resampled(candidate, check_dt)
+        if offer and on_candidate is not None:
+            on_candidate(candidate, samples)
+        return check_torque(model, lim, samples, friction=friction)
 
     def done(new: Trajectory, method: RetimeMethod, k: float, verified: FeasibilityReport,
              why: str | None) -> Retimed:
@@ -218,10 +225,7 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
         # grid shows: the grid's check only when the samples pass
         at_samples = original = check_torque(model, lim, traj, friction=friction)
         if at_samples.torque_ok:
-            if (on_candidate is not None
-                    and np.max(at_samples.peak_torque_ratio) <= LIKELY_FEASIBLE):
-                on_candidate(traj)
-            original = check(traj)
+            original = check(traj, offer=np.max(at_samples.peak_torque_ratio) <= LIKELY_FEASIBLE)
             if original.torque_ok:
                 return Retimed(traj, RetimeMethod.UNCHANGED, 1.0, at_samples, original,
                                original, None)
@@ -231,7 +235,7 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
         vlim = positive_vector("velocity_limit", velocity_limit, dof)
         alim = positive_vector("acceleration_limit", acceleration_limit, dof)
         result, failure = _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check,
-                                  name, on_candidate)
+                                  name)
         if result is not None and result[1].torque_ok:
             return done(result[0], RetimeMethod.TOPPRA, 1.0, result[1], None)
         if result is not None:      # feasible at its grid points, slightly over between them
@@ -280,10 +284,10 @@ def retime(path_or_traj, model: pin.Model, effort_limit, *, friction: Friction |
                            f"limits on the check grid (TOPP-RA: {failure})", field="torque")
 
 
-def _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check, name, on_candidate):
+def _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check, name):
     """((trajectory, report on the check grid), why it does not fit or None) from TOPP-RA
-    with torques, or (None, why it failed); on_candidate (or None) gets each round's
-    trajectory before its check."""
+    with torques, or (None, why it failed); each round's trajectory is offered to the
+    caller's on_candidate by its check."""
     bound = np.where(np.isfinite(lim), lim, _INF_EFFORT) - viscous * vlim
     if not (bound > 0.0).all():
         j = int(np.flatnonzero(~(bound > 0.0))[0])
@@ -301,9 +305,7 @@ def _toppra(path, vlim, alim, dt, model, lim, viscous, coulomb, check, name, on_
                                      solved=solved)
         except TimingFailed as e:
             return None, e.message
-        if on_candidate is not None:
-            on_candidate(traj)
-        report = check(traj)
+        report = check(traj, offer=True)
         if report.torque_ok:
             return (traj, report), None
         over = fine | _segments_over(traj, report, lim)

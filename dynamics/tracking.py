@@ -91,12 +91,14 @@ def _grid(total: float, dt: float) -> np.ndarray:
     return times
 
 
-def _reference(traj: Trajectory, t, q, qd, qdd, times):
+def _reference(traj: Trajectory, t, q, qd, qdd, times, samples: Trajectory | None = None):
     """Reference (q_d, qd_d) at `times` (K+1,) s, each (K+1, dof), and a_d (K, dof).
 
-    With a law (`traj(t, order)`) q_d and qd_d are its exact values; otherwise q_d is the
-    quintic Hermite interpolant of the samples q, qd, qdd on each sample interval and qd_d
-    its derivative. After traj.duration the reference rests at q_d(duration).
+    With a law (`traj(t, order)`) q_d and qd_d are its exact values (those of `samples`,
+    the law evaluated already, when they are at these very times up to traj.duration);
+    otherwise q_d is the quintic Hermite interpolant of the samples q, qd, qdd on each
+    sample interval and qd_d its derivative. After traj.duration the reference rests at
+    q_d(duration).
     a_d[k] = (qd_d(t[k+1]) - qd_d(t[k])) / (t[k+1] - t[k]) is the mean desired acceleration
     over control step k: the zero-order-hold feedforward that gives the desired change of
     speed over the step even when qdd_d jumps inside it (TOPP-RA's and the blends'
@@ -107,7 +109,10 @@ def _reference(traj: Trajectory, t, q, qd, qdd, times):
     duration = float(t[-1])
     inside = times <= duration
     span = times[inside]
-    if traj.law is not None:
+    if (traj.law is not None and samples is not None and samples.law is traj.law
+            and np.array_equal(samples.t, span)):
+        q_in, qd_in = samples.q, samples.qd
+    elif traj.law is not None:
         q_in, qd_in = traj.values(span, (0, 1))
     else:
         q_in, qd_in = _hermite5(t, q, qd, qdd, span)
@@ -158,7 +163,8 @@ class SimulationStopped(Exception):
 def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
                       options: TrackingOptions | None = None, *,
                       friction: Friction | None = None,
-                      stop: threading.Event | None = None) -> TrackingReport:
+                      stop: threading.Event | None = None,
+                      samples: Trajectory | None = None) -> TrackingReport:
     """Simulate `options.controller` tracking `traj` and measure the tracking error.
 
     model: the plant (the true robot, payload included); effort_limit: (dof,) N m, each > 0
@@ -168,7 +174,10 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     controllers that model the dynamics (computed_torque) compensate it, pd_plus does not.
     stop: an event that, once set, ends the simulation with SimulationStopped at its next
     chunk of steps (a caller's simulation of a trajectory that turned out not to be the
-    answer); the steps are the same with it as without.
+    answer); the steps are the same with it as without. samples: traj's law evaluated
+    every options.dt s already (`dynamics.resampled(traj, options.dt)`, as the torque check
+    on the verification grid has it), taken as the reference instead of evaluating the law
+    again; ignored unless its law is traj's and its times the control instants'.
 
     The state starts at (traj.q[0], traj.qd[0]) and is advanced over traj.duration +
     options.settle_time in steps of options.dt s (the step before duration shortened to land
@@ -204,7 +213,7 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     has_friction = friction is not None and bool(np.any(viscous) or np.any(coulomb))
 
     times = _control_times(float(t_ref[-1]), options.dt, options.settle_time)
-    q_d, qd_d, a_d = _reference(traj, t_ref, q_s, qd_s, qdd_s, times)
+    q_d, qd_d, a_d = _reference(traj, t_ref, q_s, qd_s, qdd_s, times, samples)
     steps = times.size - 1
     v_d = np.diff(q_d, axis=0) / np.diff(times)[:, None]    # mean desired speed over a step
 

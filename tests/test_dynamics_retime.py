@@ -196,18 +196,26 @@ def test_toppra_segments_judged_coarsely_first_then_refined_where_the_check_grid
     trajectory at 1 kHz; the segments over the limits there are solved again with the fine
     check. Its answer fits at 1 kHz by the closed form, is no slower than the all-fine
     solve (every segment checked finely from the start), and every candidate it offers
-    but the last is one that failed its check."""
+    but the last is one that failed its check; each comes with its samples on the check
+    grid (what the pipeline's tracking simulation takes as its reference)."""
     from zenplan.timing.toppra_law import TorqueLimit, toppra_trajectory
 
     path = np.vstack([Q0, Q1, [0.2, 0.8], [-0.9, -0.2]])
     effort = 0.6 * EFFORT               # its first, coarse round fails at 1 kHz
-    offered = []
+    offered, grids = [], []
     out = retime(path, model, effort, velocity_limit=VLIM, acceleration_limit=ALIM,
-                 on_candidate=offered.append)
+                 on_candidate=lambda candidate, samples: (offered.append(candidate),
+                                                          grids.append(samples)))
     assert out.method is RetimeMethod.TOPPRA and out.verified.torque_ok
     assert_fits(out.trajectory, effort=effort)
     assert len(offered) == 2 and offered[-1] is out.trajectory
     assert not check_torque(model, effort, resampled(offered[0], CHECK_DT)).torque_ok
+    for candidate, samples in zip(offered, grids):
+        again = resampled(candidate, CHECK_DT)
+        assert samples.law is candidate.law
+        np.testing.assert_array_equal(samples.t, again.t)
+        np.testing.assert_array_equal(samples.q, again.q)
+        np.testing.assert_array_equal(samples.qd, again.qd)
     all_fine = toppra_trajectory(path, VLIM, ALIM, 0.01, torque=TorqueLimit(model, effort))
     assert out.trajectory.duration <= all_fine.duration * (1 + 1e-9)
 
@@ -231,3 +239,26 @@ def test_the_segments_over_the_limits_are_found_by_time(model):
     assert _segments_over(traj, report, EFFORT) == {0, 1, 2}
     tau[:] = 0.0
     assert _segments_over(traj, report, EFFORT) == frozenset()
+
+
+def test_tracking_takes_its_reference_from_samples_at_its_control_instants(model):
+    """simulate_tracking's samples (the law on the verification grid, which the torque check
+    evaluated already) are its reference when they are at its control instants: the same
+    simulation as evaluating the law itself; samples at other instants are ignored, and
+    moved samples at these move the reference (they are what it uses)."""
+    import dataclasses
+
+    from zenplan.dynamics import TrackingOptions, simulate_tracking
+    from zenplan.timing.toppra_law import toppra_trajectory
+
+    traj = toppra_trajectory(np.vstack([Q0, Q1, [0.2, 0.8]]), VLIM, ALIM, 0.01)
+    options = TrackingOptions()
+    alone = simulate_tracking(model, EFFORT, traj, options)
+    grid = resampled(traj, options.dt)
+    np.testing.assert_array_equal(
+        simulate_tracking(model, EFFORT, traj, options, samples=grid).q, alone.q)
+    np.testing.assert_array_equal(simulate_tracking(
+        model, EFFORT, traj, options, samples=resampled(traj, 2 * options.dt)).q, alone.q)
+    moved = dataclasses.replace(grid, q=grid.q + 1e-3)
+    shifted = simulate_tracking(model, EFFORT, traj, options, samples=moved)
+    assert np.abs(shifted.error - alone.error).max() > 5e-4

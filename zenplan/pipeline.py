@@ -178,9 +178,9 @@ def _run_stages(request: Request, response: Response, timings: dict, on_work) ->
             robot, friction = _dynamics_model(robot, request)
             tracking_run = _TrackingRun(robot, request.tracking, friction)
 
-            def likely_final(candidate):
+            def likely_final(candidate, samples=None):
                 if budget.within_caps(request, candidate.duration):
-                    tracking_run.start(candidate)
+                    tracking_run.start(candidate, samples)
 
             traj, report, on_grid = _torque_check(robot, traj, request, result.path, friction,
                                                   response, likely_final)
@@ -261,8 +261,10 @@ def _verify_and_track(request, response, timings, robot, checker, result, fricti
 class _TrackingRun:
     """`simulate_tracking` on a thread of its own, one trajectory at a time.
 
-    start(traj) begins it on traj, first stopping a run begun on another trajectory (within
-    a chunk of its steps; one begun on traj itself is kept); result(traj) waits for the run
+    start(traj, samples) begins it on traj (samples: traj's law on the verification grid,
+    which the simulation's reference reuses when its instants are those: simulate_tracking),
+    first stopping a run begun on another trajectory (within a chunk of its steps; one
+    begun on traj itself is kept); result(traj) waits for the run
     and returns its TrackingReport or raises what it raised; ms is the simulation's own
     wall time (the "tracking" entry of timings_ms, which therefore overlaps "verify"'s);
     join() waits without raising."""
@@ -271,7 +273,7 @@ class _TrackingRun:
         self._robot, self._options, self._friction = robot, options, friction
         self._thread, self._trajectory, self._stop = None, None, None
 
-    def start(self, traj) -> None:
+    def start(self, traj, samples=None) -> None:
         if self._thread is not None:
             if traj is self._trajectory:
                 return
@@ -279,17 +281,17 @@ class _TrackingRun:
             self._thread.join()
         self._trajectory, self._stop = traj, threading.Event()
         self._report, self._error, self.ms = None, None, 0.0
-        self._thread = threading.Thread(target=self._simulate, args=(traj, self._stop),
+        self._thread = threading.Thread(target=self._simulate, args=(traj, samples, self._stop),
                                         daemon=True, name="zenplan-tracking")
         self._thread.start()
 
-    def _simulate(self, traj, stop) -> None:
+    def _simulate(self, traj, samples, stop) -> None:
         t0 = time.perf_counter()
         try:
             with quick_handoff():     # the GIL back soon after each kernel call (zenplan.gil)
                 self._report = simulate_tracking(self._robot.model, self._robot.effort_limit,
                                                  traj, self._options, friction=self._friction,
-                                                 stop=stop)
+                                                 stop=stop, samples=samples)
         except BaseException as e:        # re-raised by result(), in the request's thread
             self._error = e
         finally:
