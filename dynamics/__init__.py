@@ -9,4 +9,5 @@ __getattr__, __dir__, __all__ = lazy_exports(__name__, {
     "CONTROLLERS": ".options", "DynamicsOptions": ".options", "TrackingOptions": ".options",
     "CHECK_DT": ".retiming", "RetimeMethod": ".retiming", "Retimed": ".retiming",
     "resampled": ".retiming", "retime": ".retiming", "slowed_down": ".retiming",
-    "TrackingReport": ".tracking", "simulate_tracking": ".tracking"})
+    "StopSignal": ".tracking", "TrackingReport": ".tracking",
+    "simulate_tracking": ".tracking"})

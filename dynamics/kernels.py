@@ -61,6 +61,9 @@ RK_STAGES = {"rk3": 3, "rk4": 4}
 """Integrator name (options.INTEGRATORS) -> its number of stages, the code `simulate` takes."""
 PD_PLUS = CONTROLLER_CODE["pd_plus"]
 NO_CONTROL = CONTROLLER_CODE["none"]
+STOP_POLL = 32
+"""Steps between the simulation loop's looks at its stop flag (about 0.1 ms on the Panda)."""
+_NEVER = np.zeros(1, dtype=np.uint8)      # the stop flag of a simulation nobody stops
 
 # helpers of the kernels' hot paths: compiled once per argument types and inlined by LLVM
 # where they are called (numba's own inline="always" typed them again at every call site,
@@ -241,7 +244,8 @@ def gravity(arrays: RigidBodyArrays, q) -> np.ndarray:
 def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controller: str,
              q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd, viscous, coulomb,
              has_friction: bool, effort_limit, same_model: bool = False,
-             integrator: str = "rk3", with_velocity: bool = False) -> tuple[np.ndarray, ...]:
+             integrator: str = "rk3", with_velocity: bool = False,
+             stop_flag: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
     """The closed-loop simulation of `dynamics.tracking.simulate_tracking`, in one call.
 
     plant: the true model; controller_model: the controller's (mass mismatch); controller:
@@ -262,13 +266,20 @@ def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controll
     commanded torque exceeded its limit at that step; with_velocity: (q, qd, tau,
     saturated), qd (K+1, dof) rad/s at the instants. The loop restarts exactly: from the
     state at instant k it computes the same steps as one call from the start.
+    stop_flag: (1,) uint8 array (or None) that another thread may set non-zero while the
+    loop runs (dynamics.tracking.StopSignal): the loop then ends within STOP_POLL steps,
+    and the arrays hold only the instants and steps it took (fewer than K).
     """
-    q, qd, tau, saturated = _simulate(
+    flag = _NEVER if stop_flag is None else stop_flag
+    q, qd, tau, saturated, done = _simulate(
         plant.as_tuple(), controller_model.as_tuple(), CONTROLLER_CODE[controller], _state(q0),
         _state(qd0), _state(q_ref), _state(qd_ref), _state(a_ref), _state(v_ref), _state(steps),
         _state(kp), _state(kd), _state(viscous), _state(coulomb), bool(has_friction),
-        _state(effort_limit), bool(same_model), RK_STAGES[integrator])
+        _state(effort_limit), bool(same_model), RK_STAGES[integrator], flag)
+    if done < tau.shape[0]:
+        q, qd, tau, saturated = q[:done + 1], qd[:done + 1], tau[:done], saturated[:done]
     return (q, qd, tau, saturated) if with_velocity else (q, tau, saturated)
+
 
 
 # ----------------------------------------------------------------------------- kernels
@@ -745,10 +756,12 @@ def _sign(x):
 
 @njit(cache=True, nogil=True)
 def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd,
-              viscous, coulomb, has_friction, limit, same_model, stages):
+              viscous, coulomb, has_friction, limit, same_model, stages, stop):
     """See `simulate`. Per step k: the controller's torque from the state at t_k, clipped
     and held; one step of RK4 (stages 4) or Ralston's RK3 (stages 3) on
-    (q, qd)' = (qd, ABA(q, qd, u - Fv qd - Fs sgn(qd)))."""
+    (q, qd)' = (qd, ABA(q, qd, u - Fv qd - Fs sgn(qd))). Returns (q, qd, tau, saturated,
+    the number of steps taken): all of them, unless stop[0] became non-zero (looked at every
+    STOP_POLL steps)."""
     # the first stage's acceleration is the commanded one (see `simulate`)
     inverse_of_plant = same_model and controller == COMPUTED_TORQUE and not has_friction
     dof = q0.size
@@ -771,6 +784,8 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
     a1, a2, a3, a4 = np.empty(dof), np.empty(dof), np.empty(dof), np.empty(dof)
     v2, v3, v4 = np.empty(dof), np.empty(dof), np.empty(dof)
     for k in range(count):
+        if k % STOP_POLL == 0 and stop[0] != 0:
+            return q, v, tau, saturated, k
         qk, vk, h = q[k], v[k], steps[k]
         commanded = False
         if controller != NO_CONTROL:
@@ -841,4 +856,4 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
             for j in range(dof):
                 q[k + 1, j] = qk[j] + sixth * (vk[j] + 2.0 * (v2[j] + v3[j]) + v4[j])
                 v[k + 1, j] = vk[j] + sixth * (a1[j] + 2.0 * (a2[j] + a3[j]) + a4[j])
-    return q, v, tau, saturated
+    return q, v, tau, saturated, count

@@ -160,6 +160,22 @@ class SimulationStopped(Exception):
     """simulate_tracking was stopped by its `stop` event before it finished."""
 
 
+class StopSignal(threading.Event):
+    """A threading.Event that the numba simulation loop sees too: set() also raises its
+    `flag` ((1,) uint8), which the loop looks at every kernels.STOP_POLL steps, so a
+    simulation given it as `stop` ends within that many steps of set() rather than at the
+    end of its chunk of steps (a quarter of the Panda's answers stop one begun on a
+    trajectory that their torque check then refuses)."""
+
+    def __init__(self):
+        super().__init__()
+        self.flag = np.zeros(1, dtype=np.uint8)
+
+    def set(self) -> None:
+        self.flag[0] = 1
+        super().set()
+
+
 def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
                       options: TrackingOptions | None = None, *,
                       friction: Friction | None = None,
@@ -173,7 +189,7 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     samples (see `_reference`). friction: joint friction of the plant, None for none; the
     controllers that model the dynamics (computed_torque) compensate it, pd_plus does not.
     stop: an event that, once set, ends the simulation with SimulationStopped at its next
-    chunk of steps (a caller's simulation of a trajectory that turned out not to be the
+    chunk of steps (a StopSignal: within kernels.STOP_POLL steps) (a caller's simulation of a trajectory that turned out not to be the
     answer); the steps are the same with it as without. samples: traj's law evaluated
     every options.dt s already (`dynamics.resampled(traj, options.dt)`, as the torque check
     on the verification grid has it), taken as the reference instead of evaluating the law
@@ -231,13 +247,19 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     hs = np.diff(times)
     if packed:
 
+        flag = stop.flag if isinstance(stop, StopSignal) else None
+
         def run(k0, k1, q0, v0):
             if stop is not None and stop.is_set():
                 raise SimulationStopped("the tracking simulation was stopped")
-            return kernels.simulate(
+            out = kernels.simulate(
                 plant_arrays, ctrl_arrays, controller, q0, v0, q_d[k0:k1 + 1],
                 qd_d[k0:k1 + 1], a_d[k0:k1], v_d[k0:k1], hs[k0:k1], kp, kd, viscous, coulomb,
-                has_friction, lim, ctrl is model, options.integrator, with_velocity=True)
+                has_friction, lim, ctrl is model, options.integrator, with_velocity=True,
+                stop_flag=flag)
+            if out[2].shape[0] < k1 - k0:         # the loop saw the flag: steps left untaken
+                raise SimulationStopped("the tracking simulation was stopped")
+            return out
 
         halves = two_halves.split_at(hs, float(options.kp), controller)
         if halves is not None:

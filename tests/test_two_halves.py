@@ -135,3 +135,42 @@ def test_a_simulation_in_chunks_is_the_one_call_and_can_be_stopped(long_demo):
     stop.set()
     with pytest.raises(SimulationStopped):
         simulate_tracking(robot.model, robot.effort_limit, traj, options, stop=stop)
+
+
+def test_a_stop_signal_ends_the_kernel_loop_within_its_poll(long_demo):
+    """A StopSignal set while one kernel call simulates 6000 steps on another thread ends
+    that call early (the loop looks at its flag every STOP_POLL steps, the GIL released):
+    it returns the steps it took, those of the unstopped call; simulate_tracking given the
+    signal then raises SimulationStopped."""
+    import threading
+    import time
+
+    from zenplan.dynamics.tracking import SimulationStopped, StopSignal
+
+    robot, traj = long_demo
+    arrays = kernels.pack(robot.model)
+    dof = robot.model.nv
+    t = np.arange(6001) * 1e-3
+    q_d, qd_d = traj.values(np.minimum(t, traj.duration), (0, 1))
+    a_d = np.diff(qd_d, axis=0) / 1e-3
+    gains, zero = np.full(dof, 400.0), np.zeros(dof)
+
+    def run(flag=None):
+        return kernels.simulate(arrays, arrays, "computed_torque", q_d[0], qd_d[0], q_d, qd_d,
+                                a_d, a_d, np.diff(t), gains, 2 * np.sqrt(gains), zero, zero,
+                                False, robot.effort_limit, True, with_velocity=True,
+                                stop_flag=flag)
+
+    whole = run()
+    signal, out = StopSignal(), []
+    thread = threading.Thread(target=lambda: out.append(run(signal.flag)))
+    thread.start()
+    time.sleep(0.002)
+    signal.set()
+    thread.join()
+    q, v, tau, saturated = out[0]
+    assert 0 < tau.shape[0] < 6000 and q.shape[0] == tau.shape[0] + 1
+    np.testing.assert_array_equal(q, whole[0][:q.shape[0]])
+    np.testing.assert_array_equal(tau, whole[2][:tau.shape[0]])
+    with pytest.raises(SimulationStopped):
+        simulate_tracking(robot.model, robot.effort_limit, traj, TrackingOptions(), stop=signal)

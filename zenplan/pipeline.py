@@ -23,6 +23,7 @@ from zenplan.collision import CollisionChecker
 from zenplan.dynamics import (
     Friction,
     RetimeMethod,
+    StopSignal,
     check_torque,
     resampled,
     retime,
@@ -263,8 +264,8 @@ class _TrackingRun:
 
     start(traj, samples) begins it on traj (samples: traj's law on the verification grid,
     which the simulation's reference reuses when its instants are those: simulate_tracking),
-    first stopping a run begun on another trajectory (within a chunk of its steps; one
-    begun on traj itself is kept); result(traj) waits for the run
+    first stopping a run begun on another trajectory (within kernels.STOP_POLL of its
+    steps; one begun on traj itself is kept); result(traj) waits for the run
     and returns its TrackingReport or raises what it raised; ms is the simulation's own
     wall time (the "tracking" entry of timings_ms, which therefore overlaps "verify"'s);
     join() waits without raising."""
@@ -279,7 +280,7 @@ class _TrackingRun:
                 return
             self._stop.set()
             self._thread.join()
-        self._trajectory, self._stop = traj, threading.Event()
+        self._trajectory, self._stop = traj, StopSignal()
         self._report, self._error, self.ms = None, None, 0.0
         self._thread = threading.Thread(target=self._simulate, args=(traj, samples, self._stop),
                                         daemon=True, name="zenplan-tracking")
