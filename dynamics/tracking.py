@@ -164,7 +164,7 @@ class StopSignal(threading.Event):
     """A threading.Event that the numba simulation loop sees too: set() also raises its
     `flag` ((1,) uint8), which the loop looks at every kernels.STOP_POLL steps, so a
     simulation given it as `stop` ends within that many steps of set() rather than at the
-    end of its chunk of steps (a quarter of the Panda's answers stop one begun on a
+    end of its chunk of steps (a fifth of the Panda's answers stop one begun on a
     trajectory that their torque check then refuses)."""
 
     def __init__(self):
@@ -189,11 +189,12 @@ def simulate_tracking(model: pin.Model, effort_limit, traj: Trajectory,
     samples (see `_reference`). friction: joint friction of the plant, None for none; the
     controllers that model the dynamics (computed_torque) compensate it, pd_plus does not.
     stop: an event that, once set, ends the simulation with SimulationStopped at its next
-    chunk of steps (a StopSignal: within kernels.STOP_POLL steps) (a caller's simulation of a trajectory that turned out not to be the
-    answer); the steps are the same with it as without. samples: traj's law evaluated
-    every options.dt s already (`dynamics.resampled(traj, options.dt)`, as the torque check
-    on the verification grid has it), taken as the reference instead of evaluating the law
-    again; ignored unless its law is traj's and its times the control instants'.
+    chunk of steps, a StopSignal within kernels.STOP_POLL steps (a caller's simulation of a
+    trajectory that turned out not to be the answer); the steps are the same with it as
+    without. samples: traj's law evaluated every options.dt s already
+    (`dynamics.resampled(traj, options.dt)`, as the torque check on the verification grid
+    has it), taken as the reference instead of evaluating the law again; ignored unless
+    its law is traj's and its times the control instants'.
 
     The state starts at (traj.q[0], traj.qd[0]) and is advanced over traj.duration +
     options.settle_time in steps of options.dt s (the step before duration shortened to land
