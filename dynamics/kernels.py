@@ -281,7 +281,6 @@ def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controll
     return (q, qd, tau, saturated) if with_velocity else (q, tau, saturated)
 
 
-
 # ----------------------------------------------------------------------------- kernels
 # body: RigidBodyArrays.as_tuple(), unpacked in its field order (body[0] is `parent`, (B,),
 # whose size is the number of bodies). Scratch arrays are allocated once per kernel call and
