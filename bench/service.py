@@ -14,7 +14,9 @@ time (its median over Zenoh less its median in-process) and the answers' median 
 from __future__ import annotations
 
 import argparse
+import collections
 import json
+import signal
 import socket
 import statistics
 import subprocess
@@ -34,10 +36,15 @@ from zenplan.service.client import Client
 from zenplan.service.transport import session_config
 from zenplan.tools.problems import load_problems
 
+SERVER_WAIT = 60.0
+"""s a server gets to declare its queryables, and to exit once asked to."""
 REQUEST = {"world": "planar2r_wall", "start": "start", "goal": "goal", "planner": {"seed": 5}}
 
 
 def serve(workers: int, world_dirs: tuple[Path, ...] = ()) -> tuple[subprocess.Popen, str]:
+    """A `zenplan serve` subprocess on a free loopback port, once it declares its
+    queryables (RuntimeError with its stderr after SERVER_WAIT s without); its stderr's
+    last lines are kept as `process.tail` (what `stop` shows of a server that hangs)."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         endpoint = f"tcp/127.0.0.1:{s.getsockname()[1]}"
@@ -45,11 +52,40 @@ def serve(workers: int, world_dirs: tuple[Path, ...] = ()) -> tuple[subprocess.P
     process = subprocess.Popen([sys.executable, "-m", "zenplan.cli", "serve", "--listen", endpoint,
                                 "--workers", str(workers), *dirs], stderr=subprocess.PIPE, text=True,
                                cwd=ROOT)
-    while "zenplan serving" not in (line := process.stderr.readline()):
-        if not line:
-            raise RuntimeError("server did not start")
-    threading.Thread(target=process.stderr.read, daemon=True).start()
+    process.tail = collections.deque(maxlen=200)
+    serving, decided = [], threading.Event()      # decided: serving, or its stderr closed
+
+    def read() -> None:
+        for line in process.stderr:
+            process.tail.append(line)
+            if "zenplan serving" in line:
+                serving.append(True)
+                decided.set()
+        decided.set()
+
+    threading.Thread(target=read, daemon=True).start()
+    decided.wait(SERVER_WAIT)
+    if not serving:
+        stop(process)
+        raise RuntimeError(f"zenplan serve did not start within {SERVER_WAIT:g} s:\n"
+                           + "".join(process.tail))
     return process, endpoint
+
+
+def stop(process: subprocess.Popen) -> None:
+    """SIGTERM, and the server's exit within SERVER_WAIT s; else its thread stacks (SIGUSR1,
+    see `zenplan serve`) and last stderr lines in a RuntimeError, the process killed."""
+    process.terminate()
+    try:
+        process.wait(SERVER_WAIT)
+        return
+    except subprocess.TimeoutExpired:
+        process.send_signal(signal.SIGUSR1)
+        time.sleep(1.0)
+        process.kill()
+        process.wait()
+    raise RuntimeError(f"zenplan serve did not exit within {SERVER_WAIT:g} s of SIGTERM; its "
+                       "last stderr lines, thread stacks last:\n" + "".join(process.tail))
 
 
 def ask(session, payload: bytes) -> dict:
@@ -82,8 +118,7 @@ def mbm_round_trips(mbm: Path, count: int) -> str:
                 added.append(statistics.median(there) - statistics.median(here))
                 sizes.append(len(run(body).to_json()) / 1e3)
     finally:
-        process.terminate()
-        process.wait()
+        stop(process)
     return (f"round trip, {len(bodies)} Panda box problems: in-process median "
             f"{statistics.median(local_ms):.1f} ms; Zenoh, the worker hand-off and the answer's "
             f"encoding and decoding add {statistics.median(added):.1f} ms median "
@@ -117,8 +152,7 @@ def main(argv: list[str] | None = None) -> int:
                 assert ask(session, payload)["status"] == "SUCCESS"
                 remote.append((time.perf_counter() - t0) * 1e3)
     finally:
-        process.terminate()
-        process.wait()
+        stop(process)
     print(f"round trip, planar2r_wall start -> goal, {args.requests} requests: in-process median "
           f"{statistics.median(local):.1f} ms (p95 {np.percentile(local, 95):.1f}), over Zenoh "
           f"median {statistics.median(remote):.1f} ms (p95 {np.percentile(remote, 95):.1f}); "
@@ -137,8 +171,7 @@ def main(argv: list[str] | None = None) -> int:
                 rates[workers] = args.batch / (time.perf_counter() - t0)
                 assert statuses.count("SUCCESS") == args.batch, statuses
         finally:
-            process.terminate()
-            process.wait()
+            stop(process)
     print(f"throughput, {args.batch} requests, 8 in flight: 1 worker {rates[1]:.1f} req/s, "
           f"2 workers {rates[2]:.1f} req/s ({rates[2] / rates[1]:.2f}x)")
     return 0

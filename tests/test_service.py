@@ -349,3 +349,24 @@ def test_a_worker_stopped_at_its_deadline_is_reaped():
             assert not set(before) & set(children)
     finally:
         assert server.stop() == 0
+
+
+def test_sigusr1_writes_the_servers_thread_stacks_and_it_serves_on():
+    """`kill -USR1` makes a server write every thread's stack to stderr (how a server that
+    seems stuck shows where it waits); it answers the next request and exits on SIGTERM."""
+    import signal
+
+    server = Server("--workers", "0")
+    lines: list[str] = []
+    while "zenplan serving" not in (line := server.process.stderr.readline()):
+        assert line, "server did not start"
+    threading.Thread(target=lambda: lines.extend(server.process.stderr), daemon=True).start()
+    try:
+        server.process.send_signal(signal.SIGUSR1)
+        wait_until(lambda: any("most recent call first" in line for line in lines),
+                   what="the thread stacks on stderr")
+        assert any("cmd_serve" in line for line in lines), "".join(lines)
+        with connected(server.endpoint) as s:
+            assert get(s, "zenplan/plan", json.dumps(GOOD).encode())["status"] == "SUCCESS"
+    finally:
+        assert server.stop() == 0

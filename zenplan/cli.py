@@ -6,6 +6,7 @@ Exit codes: 0 SUCCESS, 1 any other status (or no answer), 2 usage errors.
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import json
 import logging
 import os
@@ -214,6 +215,9 @@ def cmd_serve(args) -> int:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s",
                         stream=sys.stderr)
     stop = _stop_on_signals()
+    # `kill -USR1 PID` writes every thread's stack to stderr: a server that seems stuck
+    # shows where it waits
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     if args.workers is not None and args.workers < 0 or args.max_queue < 1:
         raise UsageError("--workers must be >= 0 and --max-queue >= 1")
     for d in args.world_dir:
