@@ -53,19 +53,19 @@ def serve(workers: int, world_dirs: tuple[Path, ...] = ()) -> tuple[subprocess.P
                                 "--workers", str(workers), *dirs], stderr=subprocess.PIPE, text=True,
                                cwd=ROOT)
     process.tail = collections.deque(maxlen=200)
-    serving, decided = [], threading.Event()      # decided: serving, or its stderr closed
+    serving, decided = threading.Event(), threading.Event()   # decided: serving, or stderr closed
 
     def read() -> None:
         for line in process.stderr:
             process.tail.append(line)
             if "zenplan serving" in line:
-                serving.append(True)
+                serving.set()
                 decided.set()
         decided.set()
 
     threading.Thread(target=read, daemon=True).start()
     decided.wait(SERVER_WAIT)
-    if not serving:
+    if not serving.is_set():
         stop(process)
         raise RuntimeError(f"zenplan serve did not start within {SERVER_WAIT:g} s:\n"
                            + "".join(process.tail))

@@ -109,13 +109,12 @@ def _reference(traj: Trajectory, t, q, qd, qdd, times, samples: Trajectory | Non
     duration = float(t[-1])
     inside = times <= duration
     span = times[inside]
-    if (traj.law is not None and samples is not None and samples.law is traj.law
-            and np.array_equal(samples.t, span)):
-        q_in, qd_in = samples.q, samples.qd
-    elif traj.law is not None:
-        q_in, qd_in = traj.values(span, (0, 1))
-    else:
+    if traj.law is None:
         q_in, qd_in = _hermite5(t, q, qd, qdd, span)
+    elif samples is not None and samples.law is traj.law and np.array_equal(samples.t, span):
+        q_in, qd_in = samples.q, samples.qd
+    else:
+        q_in, qd_in = traj.values(span, (0, 1))
     dof = q.shape[1]
     q_d = np.empty((times.size, dof))
     qd_d = np.zeros((times.size, dof))

@@ -95,7 +95,6 @@ def _build(text: str):
     return None if root is _NO_KEY else root
 
 
-
 def _anchor(anchors: dict, name: str | None, value) -> None:
     if name is not None:
         if name in anchors:
