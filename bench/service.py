@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import argparse
 import collections
+import ctypes
+import faulthandler
 import json
 import signal
 import socket
@@ -36,6 +38,7 @@ from zenplan.service.client import Client
 from zenplan.service.transport import session_config
 from zenplan.tools.problems import load_problems
 
+PR_SET_PDEATHSIG = 1        # prctl option: a signal for this process when its parent ends
 SERVER_WAIT = 60.0
 """s a server gets to declare its queryables, and to exit once asked to."""
 REQUEST = {"world": "planar2r_wall", "start": "start", "goal": "goal", "planner": {"seed": 5}}
@@ -51,7 +54,7 @@ def serve(workers: int, world_dirs: tuple[Path, ...] = ()) -> tuple[subprocess.P
     dirs = [arg for d in world_dirs for arg in ("--world-dir", str(d))]
     process = subprocess.Popen([sys.executable, "-m", "zenplan.cli", "serve", "--listen", endpoint,
                                 "--workers", str(workers), *dirs], stderr=subprocess.PIPE, text=True,
-                               cwd=ROOT)
+                               cwd=ROOT, preexec_fn=_ending_with_parent())
     process.tail = collections.deque(maxlen=200)
     serving, decided = threading.Event(), threading.Event()   # decided: serving, or stderr closed
 
@@ -70,6 +73,18 @@ def serve(workers: int, world_dirs: tuple[Path, ...] = ()) -> tuple[subprocess.P
         raise RuntimeError(f"zenplan serve did not start within {SERVER_WAIT:g} s:\n"
                            + "".join(process.tail))
     return process, endpoint
+
+
+def _ending_with_parent():
+    """A preexec_fn for a server (Linux; None elsewhere): SIGTERM to it when this script's
+    process ends, however it ends, so that a killed benchmark leaves no server behind (one
+    did, idle, for an hour and a half). libc's prctl is looked up here, before the fork:
+    the child only calls it."""
+    try:
+        prctl = ctypes.CDLL(None).prctl
+    except (OSError, AttributeError):
+        return None
+    return lambda: prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM))
 
 
 def stop(process: subprocess.Popen) -> None:
@@ -126,6 +141,7 @@ def mbm_round_trips(mbm: Path, count: int) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    faulthandler.register(signal.SIGUSR1, all_threads=True)   # `kill -USR1`: where it waits
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--requests", type=int, default=30, help="round trips measured")
     parser.add_argument("--batch", type=int, default=40, help="requests per throughput batch")

@@ -4,8 +4,10 @@ instrument (README, BENCHMARKS.md), and one that no longer runs after an interfa
 
 import importlib.util
 import json
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -16,11 +18,23 @@ UR5 = ROBOTS / "ur5_gripper"
 
 
 def bench(script: str, *args: str, timeout: float = 180) -> str:
-    """stdout of `python bench/SCRIPT ARGS`, which must exit 0."""
-    out = subprocess.run([sys.executable, str(ROOT / "bench" / script), *args],
-                         capture_output=True, text=True, timeout=timeout, cwd=ROOT)
-    assert out.returncode == 0, out.stderr[-3000:]
-    return out.stdout
+    """stdout of `python bench/SCRIPT ARGS`, which must exit 0. A script still running
+    after `timeout` s gets SIGUSR1 first (a script that registers faulthandler for it, as
+    bench/service.py does, writes its thread stacks) and fails the test with its stderr."""
+    process = subprocess.Popen([sys.executable, str(ROOT / "bench" / script), *args],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               cwd=ROOT)
+    try:
+        stdout, stderr = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.send_signal(signal.SIGUSR1)
+        time.sleep(1.0)
+        process.kill()
+        stdout, stderr = process.communicate()
+        pytest.fail(f"bench/{script} still ran after {timeout:g} s; stdout:\n{stdout}\n"
+                    f"stderr (thread stacks last):\n{stderr[-6000:]}")
+    assert process.returncode == 0, stderr[-3000:]
+    return stdout
 
 
 def test_pipeline_prints_every_stage_of_a_built_in_world(tmp_path):
