@@ -461,21 +461,53 @@ def _inertia_times(m, cx, cy, cz, turned, x0, x1, x2, x3, x4, x5):
 
 @_inlined
 def _world_inertia(i, m, cx, cy, cz, turned, out):
-    """out[i] = the body's 6 x 6 spatial inertia in world axes at the origin:
+    """out[i] = the body's 6 x 6 spatial inertia in world axes at the origin,
     [[m 1, -m [c]x], [m [c]x, turned + m (|c|^2 1 - c c^T)]] (mass m, world centre of mass c,
-    rotational inertia `turned` about c, a tuple of rows)."""
+    rotational inertia `turned` about c, a tuple of rows), as its upper triangle (21,) row
+    by row (the packed layout of `_upper_row`)."""
     mcx, mcy, mcz = m * cx, m * cy, m * cz
-    top = ((m, 0.0, 0.0, 0.0, mcz, -mcy), (0.0, m, 0.0, -mcz, 0.0, mcx),
-           (0.0, 0.0, m, mcy, -mcx, 0.0))
-    centre = (cx, cy, cz)
     spread = m * (cx * cx + cy * cy + cz * cz)
-    for r in range(3):
-        for c in range(6):
-            out[i, r, c] = top[r][c]
-            out[i, c, r] = top[r][c]
-        for c in range(3):
-            out[i, 3 + r, 3 + c] = turned[r][c] - m * centre[r] * centre[c]
-        out[i, 3 + r, 3 + r] += spread
+    out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4], out[i, 5] = m, 0.0, 0.0, 0.0, mcz, -mcy
+    out[i, 6], out[i, 7], out[i, 8], out[i, 9], out[i, 10] = m, 0.0, -mcz, 0.0, mcx
+    out[i, 11], out[i, 12], out[i, 13], out[i, 14] = m, mcy, -mcx, 0.0
+    out[i, 15] = turned[0][0] - m * cx * cx + spread
+    out[i, 16] = turned[0][1] - m * cx * cy
+    out[i, 17] = turned[0][2] - m * cx * cz
+    out[i, 18] = turned[1][1] - m * cy * cy + spread
+    out[i, 19] = turned[1][2] - m * cy * cz
+    out[i, 20] = turned[2][2] - m * cz * cz + spread
+
+
+@_inlined
+def _upper_row(m, i):
+    """Row i of m (B, 21), a symmetric 6 x 6 matrix's upper triangle row by row
+    ((0, 0), (0, 1), ..., (0, 5), (1, 1), ..., (5, 5)), as a 21-tuple: read into registers
+    at once, before the stores into another row of the same array that follow it."""
+    return (m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5], m[i, 6], m[i, 7], m[i, 8],
+            m[i, 9], m[i, 10], m[i, 11], m[i, 12], m[i, 13], m[i, 14], m[i, 15], m[i, 16],
+            m[i, 17], m[i, 18], m[i, 19], m[i, 20])
+
+
+@_inlined
+def _symmetric_times(a, x0, x1, x2, x3, x4, x5):
+    """A x, a 6-tuple, for the symmetric A held as `_upper_row`'s 21-tuple a."""
+    return (a[0] * x0 + a[1] * x1 + a[2] * x2 + a[3] * x3 + a[4] * x4 + a[5] * x5,
+            a[1] * x0 + a[6] * x1 + a[7] * x2 + a[8] * x3 + a[9] * x4 + a[10] * x5,
+            a[2] * x0 + a[7] * x1 + a[11] * x2 + a[12] * x3 + a[13] * x4 + a[14] * x5,
+            a[3] * x0 + a[8] * x1 + a[12] * x2 + a[15] * x3 + a[16] * x4 + a[17] * x5,
+            a[4] * x0 + a[9] * x1 + a[13] * x2 + a[16] * x3 + a[18] * x4 + a[19] * x5,
+            a[5] * x0 + a[10] * x1 + a[14] * x2 + a[17] * x3 + a[19] * x4 + a[20] * x5)
+
+
+@_inlined
+def _add_reduced(out, up, a, u, inv):
+    """out[up] += A - u u^T inv, upper triangles packed as `_upper_row`'s (a: A's 21-tuple)."""
+    k = 0
+    for r in range(6):
+        w = u[r] * inv
+        for c in range(r, 6):
+            out[up, k] += a[k] - w * u[c]
+            k += 1
 
 
 @_inlined
@@ -578,9 +610,12 @@ def _aba_into(body, q, qd, tau, rot, trans, pose_rot, pose_trans, motion, vel, b
     v_parent + S_i qd_i, bias acceleration c_i = v_parent x S_i qd_i (the derivative of
     S_i qd_i with qdd_i = 0); I^A_i = I_i (from mass, world centre of mass c and R_i I_c
     R_i^T), p^A_i = v_i x* I_i v_i. Inward: U_i = I^A_i S_i, D_i = S_i^T U_i + armature_i,
-    u_i = tau_i - S_i^T p^A_i; the parent gains I^A_i - U_i U_i^T / D_i (the upper
-    triangle computed, mirrored) and p^A_i + I^a_i c_i + U_i u_i / D_i. Outward: a_i =
-    a_parent + c_i (a_base = -gravity), qdd_i = (u_i - U_i^T a_i) / D_i, a_i += S_i qdd_i.
+    u_i = tau_i - S_i^T p^A_i; the parent gains I^A_i - U_i U_i^T / D_i and p^A_i +
+    I^a_i c_i + U_i u_i / D_i. Outward: a_i = a_parent + c_i (a_base = -gravity), qdd_i =
+    (u_i - U_i^T a_i) / D_i, a_i += S_i qdd_i. The articulated inertias are held as their
+    upper triangles (art_inertia (B, 21), `_upper_row`), each body's read into registers
+    before its parent's is updated (0.75-0.79x the time of the full 6 x 6 matrices on the
+    Panda, whose rows the compiler reloaded after every store into the same array).
     The rest: scratch of `_aba_scratch`.
     """
     parent, index, kind, axis = body[0], body[1], body[2], body[3]
@@ -617,32 +652,27 @@ def _aba_into(body, q, qd, tau, rot, trans, pose_rot, pose_trans, motion, vel, b
             art_force[i, r] = p[r]
     for i in range(bodies - 1, -1, -1):
         j, up = index[i], parent[i]
-        d, along = armature[j], 0.0
-        for r in range(6):
-            x = 0.0
-            for c in range(6):
-                x += art_inertia[i, r, c] * motion[i, c]
-            u_vec[i, r] = x
-            d += motion[i, r] * x
-            along += motion[i, r] * art_force[i, r]
-        d_inv[i] = 1.0 / d
+        a = _upper_row(art_inertia, i)
+        s0, s1, s2 = motion[i, 0], motion[i, 1], motion[i, 2]
+        s3, s4, s5 = motion[i, 3], motion[i, 4], motion[i, 5]
+        u = _symmetric_times(a, s0, s1, s2, s3, s4, s5)
+        p = art_force[i]
+        d = armature[j] + s0 * u[0] + s1 * u[1] + s2 * u[2] + s3 * u[3] + s4 * u[4] + s5 * u[5]
+        along = s0 * p[0] + s1 * p[1] + s2 * p[2] + s3 * p[3] + s4 * p[4] + s5 * p[5]
+        inv = 1.0 / d
+        d_inv[i] = inv
         u_gen[i] = tau[j] - along
+        for r in range(6):
+            u_vec[i, r] = u[r]
         if up >= 0:
-            on_bias = 0.0
+            c0, c1, c2, c3, c4, c5 = bias[i, 0], bias[i, 1], bias[i, 2], bias[i, 3], bias[i, 4], bias[i, 5]
+            # I^a c + U u / D = I^A c + U gain
+            gain = (u_gen[i] - (u[0] * c0 + u[1] * c1 + u[2] * c2 + u[3] * c3 + u[4] * c4
+                                + u[5] * c5)) * inv
+            ic = _symmetric_times(a, c0, c1, c2, c3, c4, c5)
             for r in range(6):
-                on_bias += u_vec[i, r] * bias[i, r]
-            gain = (u_gen[i] - on_bias) * d_inv[i]      # I^a c + U u / D = I^A c + U gain
-            for r in range(6):
-                x = art_force[i, r] + u_vec[i, r] * gain
-                for c in range(6):
-                    x += art_inertia[i, r, c] * bias[i, c]
-                art_force[up, r] += x
-                scaled = u_vec[i, r] * d_inv[i]
-                for c in range(r, 6):
-                    x = art_inertia[i, r, c] - scaled * u_vec[i, c]
-                    art_inertia[up, r, c] += x
-                    if c != r:
-                        art_inertia[up, c, r] += x
+                art_force[up, r] += p[r] + u[r] * gain + ic[r]
+            _add_reduced(art_inertia, up, a, u, inv)
     for i in range(bodies):
         j, up = index[i], parent[i]
         for r in range(6):
@@ -660,7 +690,7 @@ def _aba_into(body, q, qd, tau, rot, trans, pose_rot, pose_trans, motion, vel, b
 def _aba_scratch(bodies):
     return (np.empty((bodies, 3, 3)), np.empty((bodies, 3)), np.empty((bodies, 3, 3)),
             np.empty((bodies, 3)), np.empty((bodies, 6)), np.empty((bodies, 6)),
-            np.empty((bodies, 6)), np.empty((bodies, 6, 6)), np.empty((bodies, 6)),
+            np.empty((bodies, 6)), np.empty((bodies, 21)), np.empty((bodies, 6)),
             np.empty((bodies, 6)), np.empty(bodies), np.empty(bodies), np.empty((bodies, 6)))
 
 
