@@ -562,6 +562,58 @@ def test_kinematic_segments_in_closed_form_are_toppras_solution():
     assert compared >= 25 and refused >= 1
 
 
+def test_torque_limited_segments_in_the_kernel_are_toppras_solution():
+    """TOPP-RA with the torque constraint in one kernel call (timing/reachability.py): the
+    path speeds toppra's TOPPRA computes for the same stage constraints (StraightLimits,
+    StraightTorque with friction) on the same grid, to its solver's slack, at rest or moving
+    at the ends; where toppra finds no parameterization (an effort bound below gravity's
+    torque, an end too fast to stop) the kernel finds none either. The torques at the
+    kernel's grid points keep within the bound."""
+    import toppra.algorithm
+
+    from zenplan.dynamics.inverse import inverse_dynamics
+    from zenplan.timing import reachability, toppra_law
+    from zenplan.timing.toppra_constraints import StraightTorque
+    from zenplan.timing.toppra_law import StraightSegment
+
+    robot = load_world("arm7_table").robot
+    model = robot.model
+    rng = np.random.default_rng(17)
+    grid = np.linspace(0.0, 1.0, toppra_law._TORQUE_GRIDPOINTS)
+    compared = refused = 0
+    for k in range(30):
+        qa = rng.uniform(robot.lower, robot.upper)
+        qb = np.clip(qa + rng.normal(0.0, 0.7, 7), robot.lower, robot.upper)
+        effort = robot.effort_limit * (0.02 if k % 6 == 5 else rng.uniform(0.3, 1.0))
+        friction = np.full(7, 0.3) if k % 3 == 0 else np.zeros(7)
+        tau, line, kinematic = toppra_law._scaled_line(qa, qb, VEL7, ACC7)
+        ends = (0.0, 0.0) if k % 4 else tuple(rng.uniform(0.0, 1.0, 2))
+        torque = StraightTorque(line.qa, line.d, tau, lambda q, qd, qdd: inverse_dynamics(
+            model, q, qd, qdd), effort, friction)
+        instance = toppra.algorithm.TOPPRA(kinematic + [torque], line, gridpoints=grid)
+        instance.compute_parameterization(*ends)
+        theirs = instance.problem_data.sd_vec
+        ok = instance.problem_data.return_code == toppra.algorithm.ParameterizationReturnCode.Ok
+        a, b, c = torque.coefficients(grid)
+        rows = np.empty(4 * 7 + 6)
+        ours, code = reachability.path_speeds(a, b, c, effort.copy(), kinematic[0].umax,
+                                              kinematic[0].xmax, grid, *ends, rows,
+                                              rows.copy(), rows.copy())
+        assert (code == reachability.OK) == ok, (k, code)
+        if not ok:
+            assert np.isnan(ours).all()
+            refused += 1
+            continue
+        compared += 1
+        np.testing.assert_allclose(ours, theirs, rtol=1e-5, atol=1e-7)
+        durations = [StraightSegment.of(qa, qb, grid, sd).duration for sd in (ours, theirs)]
+        assert durations[0] == pytest.approx(durations[1], rel=1e-5)
+        x, u = ours ** 2, 0.5 * np.diff(ours ** 2) / np.diff(grid)
+        assert np.all(np.abs(a[:-1] * u[:, None] + b[:-1] * x[:-1, None] + c[:-1])
+                      <= effort * (1 + 1e-9))
+    assert compared >= 15 and refused >= 3, (compared, refused)
+
+
 def test_toppra_is_imported_without_matplotlib_or_scipy_interpolate_and_its_splines_work():
     """toppra binds scipy.interpolate's classes at import and imports scipy.sparse for its
     ECOS wrapper; zenplan's import defers them (0.25 s and 0.1 s of every process) and they

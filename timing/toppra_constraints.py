@@ -84,7 +84,14 @@ class StraightTorque(LinearConstraint):
         self.set_discretization_type(DiscretizationType.Interpolation)
         self.identical = True
 
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+    @property
+    def bound(self) -> np.ndarray:
+        """(dof,) N m: |tau| <= bound."""
+        return self._bound
+
+    def coefficients(self, gridpoints) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(a, b, c), each (N+1, dof): tau = a u + b x + c at each grid point (u = s'', x =
+        s'^2 in the solver's time unit)."""
         s = np.asarray(gridpoints, dtype=np.float64)
         q = self._qa + s[:, None] * self._d
         zero = np.zeros_like(q)
@@ -92,7 +99,11 @@ class StraightTorque(LinearConstraint):
         g = self._inverse_dynamics(q, zero, zero)
         a = (self._inverse_dynamics(q, zero, along / self._unit) - g)
         b = (self._inverse_dynamics(q, along, zero) - g)
-        c = g + self._coulomb * np.sign(self._d)
+        return a, b, g + self._coulomb * np.sign(self._d)
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        s = np.asarray(gridpoints, dtype=np.float64)
+        a, b, c = self.coefficients(s)
         dof = self.dof
         F = np.vstack([np.eye(dof), -np.eye(dof)])
         h = np.concatenate([self._bound, self._bound])

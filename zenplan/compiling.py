@@ -11,8 +11,9 @@ compiles the rest:
 - "collision": the kernels of the proofs behind the sphere layer (separating planes, the
   convex pieces: CollisionChecker.warm_up_proofs); the checker waits for them (`wait`)
   after compiling the sphere kernels itself, then loads them from the cache;
-- "dynamics": the rigid-body kernels (dynamics/kernels.py); until they are ready
-  (`ready`), this process takes the pinocchio code paths, which give the same results;
+- "dynamics": the rigid-body kernels (dynamics/kernels.py) and the torque-limited time
+  law's (timing/reachability.py); until they are ready (`ready`), this process takes the
+  pinocchio and toppra code paths, which give the same results;
 - "clearance": the spheres' clearance bounds (fast.clearance_bounds); until they are ready,
   CollisionChecker.min_clearance's branch and bound goes without them (the same answer).
 
@@ -188,6 +189,11 @@ def _compile_part(part: str) -> None:
         kernels.mass_matrix(arrays, q[0])
         kernels.simulate(arrays, arrays, "computed_torque", q[0], q[0], q, q, q[:1], q[:1],
                          np.full(1, 1e-3), q[0], q[0], q[0], q[0], True, np.ones(dof))
+        from zenplan.timing import reachability     # the torque-limited time law's kernel
+
+        rows = np.empty(4 * dof + 6)
+        reachability.path_speeds(q, q, q, np.ones(dof), 1.0, 1.0, np.linspace(0.0, 1.0, 2),
+                                 0.0, 0.0, rows, rows.copy(), rows.copy())
 
 
 def compile_all() -> None:

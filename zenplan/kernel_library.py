@@ -47,7 +47,8 @@ log = logging.getLogger("zenplan")
 LIBRARY_ENV = "ZENPLAN_KERNEL_LIBRARY"
 # the modules whose kernels the library holds
 KERNEL_MODULES = ("zenplan.collision.fast", "zenplan.collision.pieces",
-                  "zenplan.collision.spheres", "zenplan.dynamics.kernels")
+                  "zenplan.collision.spheres", "zenplan.dynamics.kernels",
+                  "zenplan.timing.reachability")
 # the sources of the library's key: the kernel modules, the zenplan modules they import
 # (numba compiles module constants into the code), the decorators' and this one (the build)
 KEY_SOURCES = KERNEL_MODULES + ("zenplan.dynamics.options", "zenplan.worlds.model",
