@@ -474,30 +474,20 @@ class CollisionChecker:
                       g_first=self._groups[2], g_last=self._groups[3], pairs=self._pairs,
                       l_sweep=robot.l_sweep,
                       t_meta=np.zeros((P, 8)), t_grid=np.zeros((P, 6)), t_nodes=np.zeros((0, 3)),
-                      **self._witness_arrays())
+                      **self._witness_arrays(robot))
         if tables:
             arrays.update(self._pair_tables(lambda: fast.pack(arrays), robot))
         self._whole = arrays["v_whole"].astype(bool)
         # the sphere-layer model, packed as the kernels of collision/fast.py take it
         self._args = fast.pack(arrays)
 
-    def _witness_arrays(self) -> dict:
-        """Surface points of the bodies (mesh hull vertices, box corners) and the obstacles
-        FCL holds as bounded primitives, as the packed witness fields: a surface point
-        strictly inside an obstacle proves a collision without the exact layer
-        (fast._witness), a plane between an obstacle and the points' hull its absence
+    def _witness_arrays(self, robot: _RobotSpheres) -> dict:
+        """Surface points of the bodies (mesh hull vertices, box corners: robot.surface) and
+        the obstacles FCL holds as bounded primitives, as the packed witness fields: a
+        surface point strictly inside an obstacle proves a collision without the exact
+        layer (fast._witness), a plane between an obstacle and the points' hull its absence
         (fast.separated)."""
-        model = self._model
-        v_first, v_last, parts, count = [], [], [np.zeros((0, 3))], 0
-        for body in self.bodies:
-            local_frame = model.frames[body.frame].placement.homogeneous
-            v_first.append(count)
-            for g in body.geometries:
-                local = local_frame @ g.pose
-                parts.append(_surface_points(g.shape) @ local[:3, :3].T + local[:3, 3])
-                count += len(parts[-1])
-            v_last.append(count)
-        v_local = np.concatenate(parts)
+        v_first, v_last, v_local, spanned = robot.surface
         kinds, poses, sizes, columns = [], [], [], []
         for k, o in enumerate(self.world.obstacles):
             s, pose = grown(o.shape, self.padding), o.pose[:3].copy()     # as FCL holds it
@@ -518,10 +508,9 @@ class CollisionChecker:
             poses.append(pose)
             sizes.append(np.asarray(size, dtype=float))
             columns.append(k)
-        spanned = [all(g.shape.kind in ("mesh", "box") for g in body.geometries) for body in self.bodies]
         listed = [all(self._ignored[b, k] or k in columns for k in range(len(self.world.obstacles)))
                   for b in range(len(self.bodies))]
-        return dict(v_first=np.array(v_first), v_last=np.array(v_last),
+        return dict(v_first=v_first, v_last=v_last,
                     v_whole=np.array([a and b for a, b in zip(spanned, listed)], dtype=np.int64),
                     v_local=v_local, w_kind=np.array(kinds, dtype=np.int64),
                     w_pose=np.array(poses).reshape(-1, 3, 4), w_size=np.array(sizes).reshape(-1, 3),
@@ -1312,6 +1301,7 @@ class _RobotSpheres:
     tables: dict
     table_fields: dict
     keep: tuple          # the model and bodies the entry was built from (their ids are its key)
+    surface: tuple       # the witness fields' robot half (_surface_arrays)
 
 
 _PIECE_SETS: dict[tuple, tuple] = {}
@@ -1399,7 +1389,25 @@ def _new_robot_spheres(model: pin.Model, bodies: list[_Body], lower: np.ndarray,
             carried[b, j] = 1
             j = model.parents[j]
     return _RobotSpheres(chain, s_joint, s_local, s_radius, s_group, groups, links, sweep,
-                         l_sweep, carried, {}, {}, (model, tuple(bodies)))
+                         l_sweep, carried, {}, {}, (model, tuple(bodies)),
+                         _surface_arrays(model, bodies))
+
+
+def _surface_arrays(model: pin.Model, bodies: list[_Body]) -> tuple:
+    """The bodies' surface points in their joint frames (mesh hull vertices, box corners),
+    body b's rows v_first[b]:v_last[b] of v_local, and whether every geometry of a body is
+    a mesh or a box (its points' hull then holds it): the witness fields' robot half."""
+    v_first, v_last, parts, count = [], [], [np.zeros((0, 3))], 0
+    for body in bodies:
+        local_frame = model.frames[body.frame].placement.homogeneous
+        v_first.append(count)
+        for g in body.geometries:
+            local = local_frame @ g.pose
+            parts.append(_surface_points(g.shape) @ local[:3, :3].T + local[:3, 3])
+            count += len(parts[-1])
+        v_last.append(count)
+    spanned = [all(g.shape.kind in ("mesh", "box") for g in body.geometries) for body in bodies]
+    return np.array(v_first), np.array(v_last), np.concatenate(parts), spanned
 
 
 def _sweep_bounds(chain, lower: np.ndarray, upper: np.ndarray, joints: np.ndarray,

@@ -25,6 +25,7 @@ returned is a valid lower bound.
 
 from __future__ import annotations
 
+import functools
 import weakref
 from dataclasses import dataclass
 
@@ -78,10 +79,24 @@ _PIECES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def shape_pieces(shape: Shape) -> Pieces:
-    """The pieces of a shape, built once per shape (meshes: also cached on disk)."""
+    """The pieces of a shape, built once per shape (meshes: also cached on disk;
+    primitives: once per kind and dimensions, which the obstacles of a scene family repeat,
+    a new object in every scene: 5 distinct among the 700 primitives of the 100 MBM box
+    scenes)."""
     if shape not in _PIECES:
-        _PIECES[shape] = _build(shape)
+        _PIECES[shape] = (_build(shape) if shape.kind == "mesh" else _primitive_pieces(
+            shape.kind, None if shape.size is None else tuple(float(x) for x in shape.size),
+            _number(shape.radius), _number(shape.length)))
     return _PIECES[shape]
+
+
+@functools.lru_cache(maxsize=1024)
+def _primitive_pieces(kind: str, size, radius, length) -> Pieces:
+    return _build(Shape(kind, size=size, radius=radius, length=length))
+
+
+def _number(x) -> float | None:
+    return None if x is None else float(x)
 
 
 def _build(shape: Shape) -> Pieces:

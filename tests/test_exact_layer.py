@@ -14,6 +14,7 @@ import pinocchio as pin
 import pytest
 
 from zenplan.collision import CollisionChecker, fast
+from zenplan.collision.checker import _surface_arrays
 from zenplan.worlds.model import Placed, Shape, World
 from zenplan.worlds.moveit import moveit_world
 
@@ -165,8 +166,8 @@ def test_motion_bound_holds_within_its_span(panda):
     world, checker = panda
     model, data = checker._model, checker._model.createData()
     joints = [model.frames[body.frame].parentJoint for body in checker.bodies]
-    witness = checker._witness_arrays()
-    points = [witness["v_local"][a:b] for a, b in zip(witness["v_first"], witness["v_last"])]
+    v_first, v_last, v_local, _ = _surface_arrays(model, checker.bodies)
+    points = [v_local[a:b] for a, b in zip(v_first, v_last)]
     rng = np.random.default_rng(7)
     lower, upper = checker.robot.lower, checker.robot.upper
     for _ in range(30):

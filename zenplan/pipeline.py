@@ -475,12 +475,12 @@ def world_hash_of(request: Request, world: World) -> str:
     """The `provenance.world_hash` of an answer to `request` planned in `world` (its loaded
     world): a hash of the files the request names and the world was read from (world file
     or scene, URDF, SRDF, meshes: `World.files`), its name and attached objects."""
-    paths = [Path(v) for _, v in _named_files(request)] + [Path(f) for f in world.files]
+    paths = [v for _, v in _named_files(request)] + list(world.files)
     if world.robot.source:
-        paths.append(Path(world.robot.source))   # the URDF of a world built in code
+        paths.append(world.robot.source)   # the URDF of a world built in code
     extra = json.dumps([request.world if isinstance(request.world, str) else None,
                         list(request.attached), list(world.robot.joint_names)])
-    return world_hash(sorted(set(p for p in paths if p.is_file())), extra)
+    return world_hash(paths, extra)
 
 
 @lru_cache(maxsize=64)

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import hashlib
 import importlib.metadata
+import os
+import stat
+from collections.abc import Iterable
 from functools import lru_cache
 from pathlib import Path
 
@@ -23,13 +26,20 @@ def versions() -> dict[str, str]:
     return out
 
 
-def world_hash(files: list[Path], extra: str = "") -> str:
+def world_hash(files: Iterable[str | Path], extra: str = "") -> str:
     """sha256 (first 16 hex digits) over the bytes of the world's source files (world file,
-    URDF, SRDF, scene, request) and `extra` text (attached objects, group)."""
+    URDF, SRDF, scene, request; each once, in sorted order, those that are not regular
+    files left out) and `extra` text (attached objects, group). One stat a file: a file's
+    digest is read again only once its modification time changes."""
     digest = hashlib.sha256(extra.encode())
-    for path in files:
-        digest.update(str(path.name).encode())
-        digest.update(_file_digest(str(path), path.stat().st_mtime_ns))
+    for path in sorted({os.path.normpath(os.fspath(f)) for f in files}):
+        try:
+            status = os.stat(path)
+        except OSError:
+            continue
+        if stat.S_ISREG(status.st_mode):
+            digest.update(os.path.basename(path).encode())
+            digest.update(_file_digest(path, status.st_mtime_ns))
     return digest.hexdigest()[:16]
 
 
