@@ -284,10 +284,13 @@ def simulate(plant: RigidBodyArrays, controller_model: RigidBodyArrays, controll
 # ----------------------------------------------------------------------------- kernels
 # body: RigidBodyArrays.as_tuple(), unpacked in its field order (body[0] is `parent`, (B,),
 # whose size is the number of bodies). Scratch arrays are allocated once per kernel call and
-# passed down; the per-state functions below allocate nothing.
+# passed down; the per-state functions below allocate nothing. They are inlined into each
+# kernel that calls them (forceinline): a call between compiled functions passes every
+# array of the body and the scratch field by field, about a fifth of a tracking step's time
+# on the Panda (a step with them inlined: 0.7x).
 
 
-@njit(cache=True)
+@_inlined
 def _joint_poses(body, q, rot, trans):
     """rot (B, 3, 3), trans (B, 3) m: each body's joint frame in its parent's frame at q
     (pinocchio's liMi = jointPlacement * joint motion(q))."""
@@ -534,7 +537,7 @@ def _cross_force(v0, v1, v2, v3, v4, v5, l0, l1, l2, n0, n1, n2):
             v3 * n1 - v4 * n0 + v0 * l1 - v1 * l0)
 
 
-@njit(cache=True)
+@_inlined
 def _rnea_into(body, q, qd, qdd, rot, trans, pose_rot, pose_trans, motion, vel, acc, force, tau):
     """tau (dof,) = RNEA(q, qd, qdd) (Featherstone table 5.1), in world axes at the world
     origin as `_aba_into`: v_i = v_parent + S_i qd_i, a_i = a_parent + S_i qdd_i + v_parent x
@@ -597,7 +600,7 @@ def _rnea_scratch(bodies):
             np.empty((bodies, 6)), np.empty((bodies, 6)))
 
 
-@njit(cache=True)
+@_inlined
 def _aba_into(body, q, qd, tau, rot, trans, pose_rot, pose_trans, motion, vel, bias,
               art_inertia, art_force, u_vec, d_inv, u_gen, acc, qdd):
     """qdd (dof,) = ABA(q, qd, tau) (Featherstone table 7.1), in world axes as pinocchio's aba:
