@@ -202,7 +202,7 @@ def build() -> Path | None:
                     if kernel.options.get("nogil"):
                         releasing.add(kernel.py_func)
             try:
-                with _releasing_the_gil(releasing), compiling.expected():
+                with _releasing_the_gil(releasing), _host_features(), compiling.expected():
                     cc.compile()
             except Exception as e:         # no compiler, no distutils: numba serves
                 log.warning("zenplan: the kernel library was not built (%s)", e)
@@ -214,6 +214,23 @@ def build() -> Path | None:
         prune(path.parent, path)
     log.info("zenplan: kernel library built: %s", path)
     return path
+
+
+@contextlib.contextmanager
+def _host_features():
+    """numba.pycc targets the host's CPU model by name alone (`target_cpu = "host"`), with
+    the features LLVM assumes for that model; within this block it takes the features LLVM
+    reads off this machine instead, as numba's JIT does, so that the library's code is the
+    JIT's (the tracking simulation ran 1.15-1.2x slower in the library before)."""
+    from numba.core import codegen
+
+    aot = codegen.AOTCPUCodegen
+    own = aot._customize_tm_features
+    aot._customize_tm_features = lambda self: self._get_host_cpu_features()
+    try:
+        yield
+    finally:
+        aot._customize_tm_features = own
 
 
 @contextlib.contextmanager
