@@ -75,18 +75,20 @@ class Pieces:
     adjacent: np.ndarray
 
 
-_PIECES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_PIECES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()    # per mesh shape
 
 
 def shape_pieces(shape: Shape) -> Pieces:
-    """The pieces of a shape, built once per shape (meshes: also cached on disk;
-    primitives: once per kind and dimensions, which the obstacles of a scene family repeat,
-    a new object in every scene: 5 distinct among the 700 primitives of the 100 MBM box
+    """The pieces of a shape: a mesh's built once per shape (and cached on disk), a
+    primitive's once per kind and dimensions, which the obstacles of a scene family repeat
+    in a new object in every scene (5 distinct among the 700 primitives of the 100 MBM box
     scenes)."""
-    if shape not in _PIECES:
-        _PIECES[shape] = (_build(shape) if shape.kind == "mesh" else _primitive_pieces(
+    if shape.kind != "mesh":
+        return _primitive_pieces(
             shape.kind, None if shape.size is None else tuple(float(x) for x in shape.size),
-            _number(shape.radius), _number(shape.length)))
+            _number(shape.radius), _number(shape.length))
+    if shape not in _PIECES:
+        _PIECES[shape] = _build(shape)
     return _PIECES[shape]
 
 

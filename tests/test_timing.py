@@ -595,10 +595,8 @@ def test_torque_limited_segments_in_the_kernel_are_toppras_solution():
         theirs = instance.problem_data.sd_vec
         ok = instance.problem_data.return_code == toppra.algorithm.ParameterizationReturnCode.Ok
         a, b, c = torque.coefficients(grid)
-        rows = np.empty(4 * 7 + 6)
         ours, code = reachability.path_speeds(a, b, c, effort.copy(), kinematic[0].umax,
-                                              kinematic[0].xmax, grid, *ends, rows,
-                                              rows.copy(), rows.copy())
+                                              kinematic[0].xmax, grid, *ends)
         assert (code == reachability.OK) == ok, (k, code)
         if not ok:
             assert np.isnan(ours).all()

@@ -43,7 +43,7 @@ K_0; the forward pass found no feasible u after MAX_TRIES reductions of x_i."""
 
 
 @njit(cache=True)
-def path_speeds(a, b, c, bound, umax, xmax, gridpoints, sd_start, sd_end, p, r, t):
+def path_speeds(a, b, c, bound, umax, xmax, gridpoints, sd_start, sd_end):
     """(sd (N+1,), code): TOPP-RA's path speeds s' at the grid points, as toppra's TOPPRA
     computes them, or a code of failure (sd then holds NaN).
 
@@ -51,18 +51,21 @@ def path_speeds(a, b, c, bound, umax, xmax, gridpoints, sd_start, sd_end, p, r, 
     coefficients, friction in c); bound (dof,) > 0: |tau| <= bound, interpolated as toppra's
     Interpolation discretization does (stage i also bounds the torque at grid point i + 1
     reached with x + 2 delta_i u); umax, xmax: |u| <= umax, 0 <= x <= xmax at each grid
-    point (StraightLimits). gridpoints (N+1,) in [0, 1]; sd_start, sd_end >= 0. p, r, t:
-    scratch, (4 dof + 6,) each.
+    point (StraightLimits). gridpoints (N+1,) in [0, 1]; sd_start, sd_end >= 0. Stage i's
+    rows are built once, in the backward pass, and its forward step takes them again (both
+    passes bound x_{i+1} by the same K_{i+1}).
     """
     n = gridpoints.size - 1
     sd = np.full(n + 1, np.nan)
+    m = 4 * a.shape[1] + 6
+    p, r, t = np.empty((n, m)), np.empty((n, m)), np.empty((n, m))
     K = np.empty((n + 1, 2))
     x_end = sd_end * sd_end
     K[n, 0], K[n, 1] = x_end, x_end
     for i in range(n - 1, -1, -1):
-        rows = _stage_rows(a, b, c, bound, umax, xmax, gridpoints, i, K[i + 1, 0], K[i + 1, 1],
-                           p, r, t)
-        lo, hi = _x_interval(p, r, t, rows)
+        _stage_rows(a, b, c, bound, umax, xmax, gridpoints, i, K[i + 1, 0], K[i + 1, 1],
+                    p[i], r[i], t[i])
+        lo, hi = _x_interval(p[i], r[i], t[i])
         if not lo <= hi:
             return sd, UNCONTROLLABLE
         K[i, 0], K[i, 1] = max(lo, 0.0), hi
@@ -73,9 +76,7 @@ def path_speeds(a, b, c, bound, umax, xmax, gridpoints, sd_start, sd_end, p, r, 
     xs[0] = x
     i, tries = 0, 0
     while i < n:
-        rows = _stage_rows(a, b, c, bound, umax, xmax, gridpoints, i, K[i + 1, 0], K[i + 1, 1],
-                           p, r, t)
-        u = _largest_u(p, r, t, rows, xs[i])
+        u = _largest_u(p[i], r[i], t[i], xs[i])
         if math.isnan(u):
             if tries == MAX_TRIES:
                 return sd, FORWARD_FAILED
@@ -94,7 +95,7 @@ def path_speeds(a, b, c, bound, umax, xmax, gridpoints, sd_start, sd_end, p, r, 
 
 @njit(cache=True)
 def _stage_rows(a, b, c, bound, umax, xmax, gridpoints, i, next_lo, next_hi, p, r, t):
-    """Stage i's constraints as rows p u + r x <= t (written into p, r, t); how many."""
+    """Stage i's constraints as rows p u + r x <= t, written into p, r, t (4 dof + 6,)."""
     delta = gridpoints[i + 1] - gridpoints[i]
     k = 0
     for j in range(a.shape[1]):
@@ -112,16 +113,16 @@ def _stage_rows(a, b, c, bound, umax, xmax, gridpoints, i, next_lo, next_hi, p, 
     # x_{i+1} = x + 2 delta u within K_{i+1}
     p[k + 4], r[k + 4], t[k + 4] = 2.0 * delta, 1.0, next_hi
     p[k + 5], r[k + 5], t[k + 5] = -2.0 * delta, -1.0, -next_lo
-    return k + 6
 
 
 @njit(cache=True)
-def _x_interval(p, r, t, rows):
+def _x_interval(p, r, t):
     """(lo, hi): the x for which some u satisfies rows p u + r x <= t; lo > hi (or NaN)
     when there is none. u eliminated: a lower bound u >= (t_j - r_j x) / p_j (p_j < 0) and
     an upper one u <= (t_k - r_k x) / p_k (p_k > 0) are compatible where
     e + f x >= 0, e = t_j p_k - t_k p_j, f = r_k p_j - r_j p_k."""
     lo, hi = -np.inf, np.inf
+    rows = p.size
     for j in range(rows):
         if p[j] == 0.0:
             if r[j] > 0.0:
@@ -150,10 +151,10 @@ def _x_interval(p, r, t, rows):
 
 
 @njit(cache=True)
-def _largest_u(p, r, t, rows, x):
+def _largest_u(p, r, t, x):
     """The largest u with p u + r x <= t for every row at this x, NaN when none is."""
     lo, hi = -np.inf, np.inf
-    for k in range(rows):
+    for k in range(p.size):
         rest = t[k] - r[k] * x
         if p[k] > 0.0:
             hi = min(hi, rest / p[k])

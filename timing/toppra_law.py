@@ -343,11 +343,9 @@ def _solve_torque(kinematic, effort: StraightTorque, line, qa, qb, sd_start: flo
         grid = np.linspace(0.0, 1.0, _TORQUE_GRIDPOINTS)
         a, b, c = effort.coefficients(grid)
         limits = kinematic[0]
-        rows = 4 * len(qa) + 6
         sd, code = reachability.path_speeds(
             a, b, c, np.array(effort.bound, dtype=np.float64), float(limits.umax),
-            float(limits.xmax), grid, float(sd_start), float(sd_end), np.empty(rows),
-            np.empty(rows), np.empty(rows))
+            float(limits.xmax), grid, float(sd_start), float(sd_end))
         if code == reachability.OK:
             return StraightSegment.of(qa, qb, grid, sd)
     return _solve(kinematic + [effort], line, qa, qb, sd_start, sd_end, torque=True)

@@ -191,9 +191,8 @@ def _compile_part(part: str) -> None:
                          np.full(1, 1e-3), q[0], q[0], q[0], q[0], True, np.ones(dof))
         from zenplan.timing import reachability     # the torque-limited time law's kernel
 
-        rows = np.empty(4 * dof + 6)
         reachability.path_speeds(q, q, q, np.ones(dof), 1.0, 1.0, np.linspace(0.0, 1.0, 2),
-                                 0.0, 0.0, rows, rows.copy(), rows.copy())
+                                 0.0, 0.0)
 
 
 def compile_all() -> None:
