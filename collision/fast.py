@@ -63,6 +63,7 @@ since every kernel that calls it optimizes and generates its code once more.
 from __future__ import annotations
 
 import numpy as np
+from zenplan.borrowed import borrowed, keep_alive
 from zenplan.jit import intrinsic, njit, register_jitable
 
 # helpers on the kernels' hot paths: compiled once, and inlined by LLVM wherever they are
@@ -120,7 +121,8 @@ _FIELD_LAYOUT = {name: (k, ndim, k >= len(FLOAT_FIELDS))
 def _fields(typingctx, floats, ints, names):
     """Views of the packed model's fields `names` (one string constant, space-separated),
     as a tuple in that order: C-contiguous arrays in their packed shapes, sharing the data
-    of floats (float fields) or ints (int fields).
+    of floats (float fields) or ints (int fields), borrowed as zenplan.borrowed's are (no
+    owner: the caller holds floats and ints for the kernel's call).
 
     An intrinsic so that a field costs a few loads from the header and no call: numba
     compiles an ordinary accessor once per constant field index, and `reshape` brings in
@@ -154,13 +156,13 @@ def _fields(typingctx, floats, ints, names):
                 strides.insert(0, builder.mul(strides[0], n))
             view = make_array(view_type)(context, builder)
             populate_array(view, data=builder.gep(source.data, [row[0]]), shape=shape,
-                           strides=strides, itemsize=itemsize, meminfo=source.meminfo,
-                           parent=source.parent)
+                           strides=strides, itemsize=itemsize, meminfo=None)
             out.append(view._getvalue())
         tuple_value = context.make_tuple(builder, signature.return_type, out)
         return impl_ret_borrowed(context, builder, signature.return_type, tuple_value)
 
     return signature, codegen
+
 
 
 @_inlined
@@ -268,7 +270,7 @@ def _in_frame(P, p):
 
 @_inlined
 def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first, v_last,
-             w_kind, w_skip):
+             w_kind, w_skip, center, A):
     """True if, at the state of joint transforms T, a surface point of a link flagged in
     row lies strictly inside an obstacle: a certain collision (the link's surface crosses
     the obstacle's), found without the exact layer. Witness points (v_local, in the joint
@@ -280,9 +282,8 @@ def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_firs
     Obstacle by obstacle: one whose bounding sphere the link's (l_local, l_radius; its
     points lie within) stays apart from (by WITNESS_MARGIN) holds none of its points and is
     passed; another is brought into the link's joint frame once, so that a point costs one
-    affine map (the points are not placed in the world)."""
+    affine map (the points are not placed in the world). center (3,) and A (3, 4): scratch."""
     inside = 1e-9
-    center, A = np.empty(3), np.empty((3, 4))
     for l in range(v_first.shape[0]):
         if not row[l]:
             continue
@@ -570,6 +571,8 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     B, C = box_c.shape[0], cap_a.shape[0]
     O = B + C + hs_n.shape[0]
     coherent = mode == _PIECES
+    Q, qa, qb, piece_s, piece_w, sweep, out, flags = borrowed(
+        (Q, qa, qb, piece_s, piece_w, sweep, out, flags))
     # growth per unit of edge parameter: l_below as g_below (_group_growth) with the links'
     # sweep bounds, g_below computed for a group when a test first needs it (gready)
     g_below, l_below = np.zeros((G, J)), np.zeros((L, J))
@@ -603,6 +606,13 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     # what last touched (-1: nothing; see the docstring): row l (obstacle, group, sphere) of
     # link l, row L + p (group a, sphere a, group b, sphere b) of pair p
     touched = np.full((L + P, 4), -1)
+    center, A = np.empty(3), np.empty((3, 4))           # _witness's scratch
+    # the loop works on borrowed views (no reference counting); these stay alive until
+    # the one return, after it (`keep_alive`)
+    owned = (g_below, l_below, gready, dq, since, reach, since_o, reach_o, rate, held,
+             walk_from, T, lcenters, gcenters, centers, lstamp, gstamp, qbuf, touched, center, A)
+    (g_below, l_below, gready, dq, since, reach, since_o, reach_o, rate, held, walk_from, T,
+     lcenters, gcenters, centers, lstamp, gstamp, qbuf, touched, center, A) = borrowed(owned)
     count, s_par = 0, 0.0
     for i in range(Q.shape[0] if mode == _STATES else piece_s.shape[0]):
         state = i + 1           # the stamp of centres computed at this state
@@ -707,8 +717,9 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
         # none (only pairs failing) has none to find
         if (witness and not free
                 and _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size,
-                             v_first, v_last, w_kind, w_skip)):
-            return -1
+                             v_first, v_last, w_kind, w_skip, center, A)):
+            count = -1
+            break
         for p in range(P):
             if held[L + p]:
                 continue
@@ -812,6 +823,7 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
         out[count, 0] = s_par
         out[count, 1] = w
         count += 1
+    keep_alive(owned)
     return count
 
 
@@ -1096,11 +1108,11 @@ def first_witness(Q, flags, floats, ints):
     v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
         floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
     l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
-    T = np.empty((parent.shape[0], 3, 4))
+    T, center, A = np.empty((parent.shape[0], 3, 4)), np.empty(3), np.empty((3, 4))
     for i in range(Q.shape[0]):
         _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
         if _witness(T, flags[i], l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first,
-                    v_last, w_kind, w_skip):
+                    v_last, w_kind, w_skip, center, A):
             return i
     return -1
 
@@ -1268,11 +1280,12 @@ def certify_world(qa, qb, start, end, l, least, carried, floats, ints):
     l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
     v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
         floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
-    dq = _abs_difference(qa, qb)
-    q = np.empty(qa.shape[0])
-    T = np.empty((parent.shape[0], 3, 4))
-    row = np.empty(parent.shape[0])
-    center = np.empty(3)
+    # borrowed views (zenplan.borrowed: no reference counting), the arrays kept until the
+    # return (keep_alive)
+    qa, qb, carried = borrowed((qa, qb, carried))
+    owned = (_abs_difference(qa, qb), np.empty(qa.shape[0]), np.empty((parent.shape[0], 3, 4)),
+             np.empty(parent.shape[0]), np.empty(3))
+    dq, q, T, row, center = borrowed(owned)
     covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
     while covered < end:
         t = min(covered + guess, end)
@@ -1286,19 +1299,20 @@ def certify_world(qa, qb, start, end, l, least, carried, floats, ints):
                 d = min(d, _separation(T, l, o, l_joint, center, v_local, v_first, v_last,
                                        w_pose, w_size, w_kind))
         if not d > 0:
-            return covered
+            break
         _motion_row(T, l, dq, 0.0, axis, prismatic, l_joint, l_local, l_radius, carried, row)
         span = d / max(row[0], 1e-12)
         _motion_row(T, l, dq, span, axis, prismatic, l_joint, l_local, l_radius, carried, row)
         a = min(span, d / max(row[0], 1e-12))
         if a < least:
-            return covered
+            break
         if t - a <= covered:
             covered, guess = t + a, a
         else:                                   # a gap before t: certify from covered
             ahead_lo, ahead_hi, guess = t - a, t + a, 0.0
         if covered >= ahead_lo:
             covered, ahead_lo, ahead_hi = max(covered, ahead_hi), np.inf, np.inf
+    keep_alive(owned)
     return covered
 
 
@@ -1323,7 +1337,7 @@ def state_check(Q, lower, upper, floats, ints, flags):
         floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
     l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
     if _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first, v_last,
-                w_kind, w_skip):
+                w_kind, w_skip, np.empty(3), np.empty((3, 4))):
         return 1
     if _plane_candidate(row, floats, ints) and _separated_at(T, row, floats, ints):
         return 0

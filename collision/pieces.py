@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from zenplan.collision.fast import _axis_distance, _joint_transforms, _place_geometry, _table_node
+from zenplan.borrowed import borrowed, keep_alive
 from zenplan.jit import njit, register_jitable
 from zenplan.worlds.model import Shape
 
@@ -363,13 +364,13 @@ def _support(points, first, last, walk, adjacent_first, adjacent_last, adjacent,
 
 @_inlined
 def _pair_bound(va, fa, la, wa, afa, ala, aa, Ta, vb, fb, lb, wb, afb, alb, ab, Tb, ca, cb,
-                enough, tol, iterations, direction):
+                enough, tol, iterations, direction, sa, sb):
     """Lower bound on the distance between T_a conv(va[fa:la]) and T_b conv(vb[fb:lb])
     (module docstring): Frank-Wolfe on their Minkowski difference from the difference of
     the pieces' centres ca - cb (world); stops early once the bound reaches `enough`.
     direction (3,): set to the unit v/|v| that gave the bound (a separating direction from
-    b towards a when the bound is positive), left as it was when none did."""
-    sa, sb = np.empty(3), np.empty(3)
+    b towards a when the bound is positive), left as it was when none did. sa, sb (3,):
+    scratch."""
     v0, v1, v2 = ca[0] - cb[0], ca[1] - cb[1], ca[2] - cb[2]
     # the centre difference need not lie in the difference set: start from a support point
     ia = _support(va, fa, la, wa, afa, ala, aa, fa, Ta, -v0, -v1, -v2, sa)
@@ -423,8 +424,16 @@ def _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, rate_a, VB, FB, LB
     back the pair that gave the value: along an edge the nearest pair changes seldom, so it
     sets the plane that skips the others (< 0: the least sphere value's first)."""
     na, nb = PL[a] - PF[a], PLB[b] - PFB[b]
-    A_, B_ = _placed(Ta, C[PF[a]:PL[a]]), _placed(Tb, CB[PFB[b]:PLB[b]])
-    sphere, rate = np.empty(na * nb), np.empty(na * nb)
+    # borrowed views (zenplan.borrowed: no reference counting), the arrays kept until a
+    # return (keep_alive)
+    V, F, L, I, C, R, W, AF, AL, A, PF, PL, Ta, rate_a = borrowed(
+        (V, F, L, I, C, R, W, AF, AL, A, PF, PL, Ta, rate_a))
+    VB, FB, LB, IB, CB, RB, WB, AFB, ALB, AB, PFB, PLB, Tb, rate_b, hint = borrowed(
+        (VB, FB, LB, IB, CB, RB, WB, AFB, ALB, AB, PFB, PLB, Tb, rate_b, hint))
+    owned = (_placed(Ta, C[PF[a]:PL[a]]), _placed(Tb, CB[PFB[b]:PLB[b]]), np.empty(na * nb),
+             np.empty(na * nb), np.empty(na * nb, dtype=np.int64), np.zeros((6, 3)))
+    A_, B_, sphere, rate, left, work = borrowed(owned)
+    u, found, sa, sb, pa, pb = work[0], work[1], work[2], work[3], work[4], work[5]
     for i in range(na):
         for j in range(nb):
             d = np.sqrt((A_[i, 0] - B_[j, 0]) ** 2 + (A_[i, 1] - B_[j, 1]) ** 2
@@ -436,21 +445,19 @@ def _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, rate_a, VB, FB, LB
     # below what it gave can lower it: few, visited by increasing sphere value
     m = hint[0] if 0 <= hint[0] < na * nb else max(_least(sphere), 0)
     hint[0] = m
-    u, found = np.zeros(3), np.zeros(3)
     best = (_piece_pair(V, F, L, I, W, AF, AL, A, PF[a] + m // nb, Ta, A_[m // nb], VB, FB, LB,
                         IB, WB, AFB, ALB, AB, PFB[b] + m % nb, Tb, B_[m % nb], np.inf, tol,
-                        iterations, u) - margin) / rate[m]
+                        iterations, u, pa, pb) - margin) / rate[m]
     if best <= 0.0:
+        keep_alive(owned)
         return best
     sphere[m] = np.inf
     # the candidates: pairs whose sphere value is below it (as `best` falls, fewer qualify)
-    left = np.empty(na * nb, dtype=np.int64)
     n = 0
     for k in range(na * nb):
         if sphere[k] < best:
             left[n] = k
             n += 1
-    sa, sb = np.empty(3), np.empty(3)
     while n > 0:
         pick = 0
         for k in range(1, n):
@@ -470,24 +477,26 @@ def _set_bound(V, F, L, I, C, R, W, AF, AL, A, PF, PL, a, Ta, rate_a, VB, FB, LB
             continue
         pair = (_piece_pair(V, F, L, I, W, AF, AL, A, i, Ta, A_[m // nb], VB, FB, LB, IB, WB,
                             AFB, ALB, AB, j, Tb, B_[m % nb], best * rate[m] + margin, tol,
-                            iterations, found) - margin) / rate[m]
+                            iterations, found, pa, pb) - margin) / rate[m]
         if pair < best:
             best = pair
             hint[0] = m
             u[0], u[1], u[2] = found[0], found[1], found[2]
         if best <= 0.0:
-            return best
+            break
+    keep_alive(owned)
     return best
 
 
 @_inlined
 def _piece_pair(V, F, L, I, W, AF, AL, A, i, Ta, ci, VB, FB, LB, IB, WB, AFB, ALB, AB, j, Tb, cj,
-                best, tol, iterations, direction):
+                best, tol, iterations, direction, sa, sb):
     """The lower bound of piece i of one set and piece j of another (world centres ci, cj);
-    a pair whose bound reaches `best` cannot lower it and stops there. direction: as in
-    `_pair_bound`."""
+    a pair whose bound reaches `best` cannot lower it and stops there. direction, sa, sb:
+    as in `_pair_bound`."""
     return _pair_bound(V, F[i], L[i], W[i], AF, AL, A, Ta, VB, FB[j], LB[j], WB[j], AFB, ALB, AB,
-                       Tb, ci, cj, best + I[i] + IB[j], tol, iterations, direction) - I[i] - IB[j]
+                       Tb, ci, cj, best + I[i] + IB[j], tol, iterations, direction, sa,
+                       sb) - I[i] - IB[j]
 
 
 @_inlined
@@ -543,14 +552,19 @@ def certify_pair(qa, qb, start, end, i, j, c, a_geometries, b_geometries, least,
     their motion bound (`_set_bound` with `_piece_rates`), the rates holding within `span`
     of the state: the advance is capped at that span, and the next state's span is twice
     the advance found (the whole stretch at first)."""
-    dq = np.abs(qb - qa)
-    q = np.empty(qa.shape[0])
-    T = np.empty((parent.shape[0], 3, 4))
-    poses = np.empty((g_joint.shape[0], 3, 4))
-    rates, centres = np.empty(R.shape[0]), np.empty((R.shape[0], 3))
+    # borrowed views (zenplan.borrowed: no reference counting), the arrays kept until a
+    # return (keep_alive)
+    qa, qb, a_geometries, b_geometries, parent, placement, axis, prismatic = borrowed(
+        (qa, qb, a_geometries, b_geometries, parent, placement, axis, prismatic))
+    g_joint, g_local, carried, V, F, L, I, C, R, W, AF, AL, A, PF, PL = borrowed(
+        (g_joint, g_local, carried, V, F, L, I, C, R, W, AF, AL, A, PF, PL))
+    # hints: the nearest piece pairs
+    owned = (np.abs(qb - qa), np.empty(qa.shape[0]), np.empty((parent.shape[0], 3, 4)),
+             np.empty((g_joint.shape[0], 3, 4)), np.empty(R.shape[0]), np.empty((R.shape[0], 3)),
+             np.full((a_geometries.shape[0], b_geometries.shape[0]), -1))
+    dq, q, T, poses, rates, centres, hints = borrowed(owned)
     covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
     span = end - start
-    hints = np.full((a_geometries.shape[0], b_geometries.shape[0]), -1)   # nearest pairs
     while covered < end:
         t = min(covered + guess, end)
         for k in range(q.shape[0]):
@@ -571,7 +585,7 @@ def certify_pair(qa, qb, start, end, i, j, c, a_geometries, b_geometries, least,
                                       FW_TOLERANCE, FW_ITERATIONS, hints[x, y:y + 1]))
         a = min(a, span)
         if not a >= least:
-            return covered
+            break
         span = min(2 * a, end - start)
         if t - a <= covered:
             covered, guess = t + a, a
@@ -579,6 +593,7 @@ def certify_pair(qa, qb, start, end, i, j, c, a_geometries, b_geometries, least,
             ahead_lo, ahead_hi, guess = t - a, t + a, 0.0
         if covered >= ahead_lo:
             covered, ahead_lo, ahead_hi = max(covered, ahead_hi), np.inf, np.inf
+    keep_alive(owned)
     return covered
 
 
@@ -620,15 +635,23 @@ def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, place
     where o_piece[o] < 0, a halfspace or plane (o_normal, o_offset, o_plane; o_pad taken off
     its bound); o_sphere (O, 4) a sphere around it (radius inf for flat ones); skip[o]:
     never checked against b."""
-    dq = np.abs(qb - qa)
-    q = np.empty(qa.shape[0])
-    T = np.empty((parent.shape[0], 3, 4))
-    poses = np.empty((g_joint.shape[0], 3, 4))
-    rates, still = np.empty(R.shape[0]), np.zeros(RO.shape[0])     # obstacles do not move
-    centres = np.empty((R.shape[0], 3))
+    # borrowed views (zenplan.borrowed: no reference counting), the arrays kept until the
+    # return (keep_alive)
+    qa, qb, geometries, parent, placement, axis, prismatic, g_joint, g_local, carried = borrowed(
+        (qa, qb, geometries, parent, placement, axis, prismatic, g_joint, g_local, carried))
+    V, F, L, I, C, R, W, AF, AL, A, PF, PL = borrowed((V, F, L, I, C, R, W, AF, AL, A, PF, PL))
+    VO, FO, LO, IO, CO, RO, WO, AFO, ALO, AO, PFO, PLO = borrowed(
+        (VO, FO, LO, IO, CO, RO, WO, AFO, ALO, AO, PFO, PLO))
+    o_pose, o_piece, o_normal, o_offset, o_plane, o_pad, o_sphere, skip = borrowed(
+        (o_pose, o_piece, o_normal, o_offset, o_plane, o_pad, o_sphere, skip))
+    # rates of the world's pieces: still (obstacles do not move); hints: nearest piece pairs
+    owned = (np.abs(qb - qa), np.empty(qa.shape[0]), np.empty((parent.shape[0], 3, 4)),
+             np.empty((g_joint.shape[0], 3, 4)), np.empty(R.shape[0]), np.zeros(RO.shape[0]),
+             np.empty((R.shape[0], 3)), np.full((geometries.shape[0], o_pose.shape[0]), -1),
+             np.empty(o_pose.shape[0]))
+    dq, q, T, poses, rates, still, centres, hints, coarse = borrowed(owned)
     covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
     span = end - start
-    hints = np.full((geometries.shape[0], o_pose.shape[0]), -1)     # nearest piece pairs
     while covered < end:
         t = min(covered + guess, end)
         for k in range(q.shape[0]):
@@ -652,7 +675,6 @@ def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, place
             for k in range(c.shape[0]):
                 reach = max(reach, np.sqrt((c[k, 0] - cx) ** 2 + (c[k, 1] - cy) ** 2
                                            + (c[k, 2] - cz) ** 2) + R[PF[ga] + k])
-            coarse = np.empty(o_pose.shape[0])
             for o in range(o_pose.shape[0]):
                 coarse[o] = np.inf if skip[o] else (
                     np.sqrt((o_sphere[o, 0] - cx) ** 2 + (o_sphere[o, 1] - cy) ** 2
@@ -675,7 +697,7 @@ def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, place
                 a = min(a, here)
         a = min(a, span)
         if not a >= least:
-            return covered
+            break
         span = min(2 * a, end - start)
         if t - a <= covered:
             covered, guess = t + a, a
@@ -683,6 +705,7 @@ def certify_world_pieces(qa, qb, start, end, b, geometries, least, parent, place
             ahead_lo, ahead_hi, guess = t - a, t + a, 0.0
         if covered >= ahead_lo:
             covered, ahead_lo, ahead_hi = max(covered, ahead_hi), np.inf, np.inf
+    keep_alive(owned)
     return covered
 
 
@@ -714,7 +737,7 @@ def pair_table(parent, placement, axis, prismatic, g_joint, g_local, a_geometrie
     poses = np.empty((G, 3, 4))
     half = np.full(R.shape[0], 0.5)
     hints = np.full((a_geometries.shape[0], b_geometries.shape[0]), -1)
-    direction = np.zeros(3)
+    direction, pa, pb = np.zeros(3), np.empty(3), np.empty(3)
     q = np.zeros(parent.shape[0] - 1)
     out = np.empty((n[0] * n[1], 3))
     for i1 in range(n[0]):
@@ -757,7 +780,7 @@ def pair_table(parent, placement, axis, prismatic, g_joint, g_local, a_geometrie
                             bound = _piece_pair(V, F, L, I, W, AF, AL, A, i, poses[ga], u, V, F,
                                                 L, I, W, AF, AL, A, j, poses[gb], w,
                                                 best + slack + BOUND_MARGIN, FW_TOLERANCE,
-                                                FW_ITERATIONS, direction) - BOUND_MARGIN
+                                                FW_ITERATIONS, direction, pa, pb) - BOUND_MARGIN
                             if bound - slack > best:
                                 continue
                             L1, L2 = max(L1, m1), max(L2, m2)

@@ -38,6 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from zenplan import compiling
+from zenplan.borrowed import borrowed, keep_alive
 from zenplan.dynamics.options import CONTROLLERS
 from zenplan.jit import njit, register_jitable
 
@@ -741,12 +742,17 @@ def _rnea_one(body, q, qd, qdd):
 # thread, which needs the GIL for its set-up and between its kernel calls
 @njit(cache=True, nogil=True)
 def _rnea_many(body, q, qd, qdd):
-    rot, trans, pose_rot, pose_trans, motion, vel, acc, force = _rnea_scratch(body[0].size)
-    tau = np.empty(q.shape)
+    scratch = _rnea_scratch(body[0].size)
+    tau_out = np.empty(q.shape)
+    # borrowed views in the loop (zenplan.borrowed), their arrays kept until the return
+    rot, trans, pose_rot, pose_trans, motion, vel, acc, force = borrowed(scratch)
+    body = borrowed(body)
+    q, qd, qdd, tau = borrowed((q, qd, qdd, tau_out))
     for n in range(q.shape[0]):
         _rnea_into(body, q[n], qd[n], qdd[n], rot, trans, pose_rot, pose_trans, motion, vel,
                    acc, force, tau[n])
-    return tau
+    keep_alive(scratch)
+    return tau_out
 
 
 @njit(cache=True)
@@ -798,26 +804,26 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
     inverse_of_plant = same_model and controller == COMPUTED_TORQUE and not has_friction
     dof = q0.size
     count = steps.size
-    q = np.empty((count + 1, dof))
-    v = np.empty((count + 1, dof))
+    q_out, v_out = np.empty((count + 1, dof)), np.empty((count + 1, dof))
+    tau_out, saturated_out = np.zeros((count, dof)), np.zeros(count, dtype=np.bool_)
+    aba_scratch, rnea_scratch = _aba_scratch(plant[0].size), _rnea_scratch(model[0].size)
+    work = np.zeros((13, dof))
+    # the loops work on borrowed views (zenplan.borrowed: no reference counting); the
+    # arrays themselves stay alive until a return, which uses them (keep_alive)
+    plant, model, s = borrowed(plant), borrowed(model), borrowed(aba_scratch)
+    rot, trans, pose_rot, pose_trans, motion, vel, acc, force = borrowed(rnea_scratch)
+    q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd, viscous, coulomb, limit, stop = borrowed(
+        (q0, qd0, q_ref, qd_ref, a_ref, v_ref, steps, kp, kd, viscous, coulomb, limit, stop))
+    q, v, tau, saturated, rows = borrowed((q_out, v_out, tau_out, saturated_out, work))
+    u, cmd, desired, rest, applied, qs = rows[0], rows[1], rows[2], rows[3], rows[4], rows[5]
+    a1, a2, a3, a4, v2, v3, v4 = rows[6], rows[7], rows[8], rows[9], rows[10], rows[11], rows[12]
     for j in range(dof):
         q[0, j] = q0[j]
         v[0, j] = qd0[j]
-    tau = np.zeros((count, dof))
-    saturated = np.zeros(count, dtype=np.bool_)
-    s = _aba_scratch(plant[0].size)
-    rot, trans, pose_rot, pose_trans, motion, vel, acc, force = _rnea_scratch(model[0].size)
-    u = np.zeros(dof)
-    cmd = np.empty(dof)
-    desired = np.empty(dof)
-    rest = np.zeros(dof)
-    applied = np.empty(dof)
-    qs = np.empty(dof)
-    a1, a2, a3, a4 = np.empty(dof), np.empty(dof), np.empty(dof), np.empty(dof)
-    v2, v3, v4 = np.empty(dof), np.empty(dof), np.empty(dof)
     for k in range(count):
         if k % STOP_POLL == 0 and stop[0] != 0:
-            return q, v, tau, saturated, k
+            keep_alive((aba_scratch, rnea_scratch, work))
+            return q_out, v_out, tau_out, saturated_out, k
         qk, vk, h = q[k], v[k], steps[k]
         commanded = False
         if controller != NO_CONTROL:
@@ -888,4 +894,5 @@ def _simulate(plant, model, controller, q0, qd0, q_ref, qd_ref, a_ref, v_ref, st
             for j in range(dof):
                 q[k + 1, j] = qk[j] + sixth * (vk[j] + 2.0 * (v2[j] + v3[j]) + v4[j])
                 v[k + 1, j] = vk[j] + sixth * (a1[j] + 2.0 * (a2[j] + a3[j]) + a4[j])
-    return q, v, tau, saturated, count
+    keep_alive((aba_scratch, rnea_scratch, work))
+    return q_out, v_out, tau_out, saturated_out, count

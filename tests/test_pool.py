@@ -161,14 +161,14 @@ def test_request_past_its_deadline_times_out_and_the_worker_is_replaced(pool1):
 
 
 def test_a_long_trajectory_gets_the_time_its_work_asks_for(pool1):
-    """A 0.5 s budget covers loading and planning only; the worker reports the work a 240 s
-    trajectory asks for (240k verified samples, 240k simulation steps: about 2 s here, well
+    """A 0.5 s budget covers loading and planning only; the worker reports the work a 1000 s
+    trajectory asks for (1M verified samples, 1M simulation steps: about 2 s here, well
     over 0.5 s on a machine twice as fast), and the deadline grows by it."""
-    request = json.dumps({**REQUEST, "id": "long", "timing": {"duration": 240.0}}).encode()
+    request = json.dumps({**REQUEST, "id": "long", "timing": {"duration": 1000.0}}).encode()
     t0 = time.monotonic()
     answer = submit(pool1, request, deadline=0.5).result(180.0)
     assert answer["status"] == Status.SUCCESS.value, answer["message"]
-    assert answer["trajectory"]["t"][-1] == pytest.approx(240.0)
+    assert answer["trajectory"]["t"][-1] == pytest.approx(1000.0)
     assert time.monotonic() - t0 > 0.5
 
 

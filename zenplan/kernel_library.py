@@ -52,7 +52,7 @@ KERNEL_MODULES = ("zenplan.collision.fast", "zenplan.collision.pieces",
 # the sources of the library's key: the kernel modules, the zenplan modules they import
 # (numba compiles module constants into the code), the decorators' and this one (the build)
 KEY_SOURCES = KERNEL_MODULES + ("zenplan.dynamics.options", "zenplan.worlds.model",
-                                "zenplan.jit", "zenplan.kernel_library")
+                                "zenplan.jit", "zenplan.borrowed", "zenplan.kernel_library")
 # the njit options a library kernel keeps (cache is numba's own; nogil: see
 # _releasing_the_gil); a kernel with any other is left to numba
 BUILT_OPTIONS = {"cache", "nogil"}
