@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 import math
+import operator
 import time
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -67,7 +69,7 @@ class _EdgeValidator(ob.MotionValidator):
     def __init__(self, si: ob.SpaceInformation, checker: CollisionChecker, dof: int):
         super().__init__(si)
         self._checker = checker
-        self._dof = dof
+        self._values = _values(dof)
         self.edges = 0
         self.deadline = math.inf
         self.exact_budget: int | None = None
@@ -90,7 +92,7 @@ class _EdgeValidator(ob.MotionValidator):
     def checkMotion(self, a, b) -> bool:
         if time.perf_counter() >= self.deadline:
             return False
-        qa, qb = _to_array(a, self._dof), _to_array(b, self._dof)
+        qa, qb = np.array(self._values(a)), np.array(self._values(b))
         key = _edge_key(qa, qb)
         if key in self.certified:
             return True
@@ -169,7 +171,8 @@ def _on_segment(m: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
 
 
 def _edge_key(qa: np.ndarray, qb: np.ndarray) -> tuple[bytes, bytes]:
-    return min((qa.tobytes(), qb.tobytes()), (qb.tobytes(), qa.tobytes()))
+    a, b = qa.tobytes(), qb.tobytes()
+    return (a, b) if a <= b else (b, a)
 
 
 def _path_states(path, dof: int) -> list[np.ndarray]:
@@ -178,7 +181,16 @@ def _path_states(path, dof: int) -> list[np.ndarray]:
 
 
 def _to_array(state, dof: int) -> np.ndarray:
-    return np.array([state[i] for i in range(dof)])
+    return np.array(_values(dof)(state))
+
+
+@functools.cache
+def _values(dof: int):
+    """A state's dof values as a tuple, in one C call (operator.itemgetter): about 0.4 us
+    where indexing it from Python costs 1.2 (the planner converts about 400 states a
+    problem)."""
+    get = operator.itemgetter(*range(dof))
+    return get if dof > 1 else (lambda state: (get(state),))
 
 
 @dataclass
@@ -492,10 +504,11 @@ def _new_setup(checker: CollisionChecker, options: PlannerOptions) -> _Setup:
     space.setBounds(bounds)
     si = ob.SpaceInformation(space)
     states_checked = [0]
+    values = _values(dof)
 
     def is_valid(state) -> bool:
         states_checked[0] += 1
-        return checker.is_valid(_to_array(state, dof))
+        return checker.is_valid(np.array(values(state)))
 
     si.setStateValidityChecker(is_valid)
     validator = _EdgeValidator(si, checker, dof)
