@@ -46,6 +46,8 @@ log = logging.getLogger("zenplan.collision")
 
 # spheres per group of the sphere layer's link -> group -> sphere hierarchy
 GROUP_SIZE = 6
+# witness points per cluster (`_surface_arrays`)
+WITNESS_CLUSTER = 32
 # m: min_clearance's sphere bounds descend to a link's spheres only where its bounding
 # sphere comes this close to the obstacle or the other link; farther, that sphere's gap is
 # the bound. The answer is exact either way (every bound is a valid one): this sets only
@@ -487,7 +489,7 @@ class CollisionChecker:
         surface point strictly inside an obstacle proves a collision without the exact
         layer (fast._witness), a plane between an obstacle and the points' hull its absence
         (fast.separated)."""
-        v_first, v_last, v_local, spanned = robot.surface
+        v_first, v_last, v_local, spanned, clusters = robot.surface
         kinds, poses, sizes, columns = [], [], [], []
         for k, o in enumerate(self.world.obstacles):
             s, pose = grown(o.shape, self.padding), o.pose[:3].copy()     # as FCL holds it
@@ -510,7 +512,7 @@ class CollisionChecker:
             columns.append(k)
         listed = [all(self._ignored[b, k] or k in columns for k in range(len(self.world.obstacles)))
                   for b in range(len(self.bodies))]
-        return dict(v_first=v_first, v_last=v_last,
+        return dict(v_first=v_first, v_last=v_last, **clusters,
                     v_whole=np.array([a and b for a, b in zip(spanned, listed)], dtype=np.int64),
                     v_local=v_local, w_kind=np.array(kinds, dtype=np.int64),
                     w_pose=np.array(poses).reshape(-1, 3, 4), w_size=np.array(sizes).reshape(-1, 3),
@@ -1394,20 +1396,43 @@ def _new_robot_spheres(model: pin.Model, bodies: list[_Body], lower: np.ndarray,
 
 
 def _surface_arrays(model: pin.Model, bodies: list[_Body]) -> tuple:
-    """The bodies' surface points in their joint frames (mesh hull vertices, box corners),
-    body b's rows v_first[b]:v_last[b] of v_local, and whether every geometry of a body is
-    a mesh or a box (its points' hull then holds it): the witness fields' robot half."""
+    """The witness fields' robot half: the bodies' surface points in their joint frames
+    (mesh hull vertices, box corners), body b's rows v_first[b]:v_last[b] of v_local, and
+    whether every geometry of a body is a mesh or a box (its points' hull then holds it);
+    and the points in clusters of neighbours (at most WITNESS_CLUSTER; `_sphere_groups`),
+    rows vc_first[c]:vc_last[c] of v_local within a sphere (vc_local, vc_radius), body b's
+    clusters l_vcfirst[b]:l_vclast[b]: `fast._witness` passes a cluster whose sphere no
+    point of an obstacle is in (on the xArm7, hull vertices run to 800 a link)."""
     v_first, v_last, parts, count = [], [], [np.zeros((0, 3))], 0
+    clusters = {"vc_local": [np.zeros((0, 3))], "vc_radius": [np.zeros(0)], "vc_first": [],
+                "vc_last": [], "l_vcfirst": [], "l_vclast": []}
     for body in bodies:
         local_frame = model.frames[body.frame].placement.homogeneous
-        v_first.append(count)
+        points = [np.zeros((0, 3))]
         for g in body.geometries:
             local = local_frame @ g.pose
-            parts.append(_surface_points(g.shape) @ local[:3, :3].T + local[:3, 3])
-            count += len(parts[-1])
+            points.append(_surface_points(g.shape) @ local[:3, :3].T + local[:3, 3])
+        points = np.concatenate(points)
+        groups = _sphere_groups(points, WITNESS_CLUSTER) if len(points) else []
+        v_first.append(count)
+        clusters["l_vcfirst"].append(len(clusters["vc_first"]))
+        for group in groups:
+            part = points[group]
+            centre = (part.min(axis=0) + part.max(axis=0)) / 2
+            clusters["vc_local"].append(centre[None])
+            # grown a little for rounding: a cluster passed holds no point inside
+            radius = np.linalg.norm(part - centre, axis=1).max() * (1 + 1e-9) + 1e-9
+            clusters["vc_radius"].append(np.array([radius]))
+            clusters["vc_first"].append(count)
+            parts.append(part)
+            count += len(part)
+            clusters["vc_last"].append(count)
         v_last.append(count)
+        clusters["l_vclast"].append(len(clusters["vc_first"]))
     spanned = [all(g.shape.kind in ("mesh", "box") for g in body.geometries) for body in bodies]
-    return np.array(v_first), np.array(v_last), np.concatenate(parts), spanned
+    clusters = {k: np.concatenate(v) if k in ("vc_local", "vc_radius") else
+                np.array(v, dtype=np.int64) for k, v in clusters.items()}
+    return np.array(v_first), np.array(v_last), np.concatenate(parts), spanned, clusters
 
 
 def _sweep_bounds(chain, lower: np.ndarray, upper: np.ndarray, joints: np.ndarray,

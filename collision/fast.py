@@ -28,7 +28,9 @@ Arrays, all float64 unless said (J joints incl. the universe, L links, G groups,
            vertices, box corners), link l's rows v_first[l]:v_last[l]; v_whole (L,) int:
            their hull contains the link and every obstacle it is checked against is listed;
            w_kind (O,) int, w_pose (O, 3, 4), w_size (O, 3): the obstacles FCL holds as
-           padded primitives, exactly (`_witness`); w_skip (L, O) int.
+           padded primitives, exactly (`_witness`); w_skip (L, O) int. The points in
+           clusters: vc_local (K, 3) and vc_radius (K,) a sphere in the joint frame around
+           rows vc_first[k]:vc_last[k] of v_local, link l's clusters l_vcfirst[l]:l_vclast[l].
 A state is "free" when every sphere, grown by its inflation, clears every obstacle
 and every checked pair; anything else is "uncertain" and goes to the exact layer.
 Tests descend link -> group -> sphere, and centres are computed only where a test needs them.
@@ -75,10 +77,11 @@ FLOAT_FIELDS = (("placement", 3), ("axis", 2), ("l_local", 2), ("l_radius", 1), 
                 ("g_radius", 1), ("s_local", 2), ("s_radius", 1), ("box_c", 2), ("box_r", 3),
                 ("box_h", 2), ("cap_a", 2), ("cap_b", 2), ("cap_r", 1), ("hs_n", 2), ("hs_d", 1),
                 ("o_cull", 2), ("l_sweep", 2), ("t_grid", 2), ("t_nodes", 2), ("v_local", 2),
-                ("w_pose", 3), ("w_size", 2))
+                ("w_pose", 3), ("w_size", 2), ("vc_local", 2), ("vc_radius", 1))
 INT_FIELDS = (("parent", 1), ("prismatic", 1), ("l_joint", 1), ("l_gfirst", 1), ("l_glast", 1),
               ("g_first", 1), ("g_last", 1), ("skip", 2), ("pairs", 2), ("t_meta", 2),
-              ("v_first", 1), ("v_last", 1), ("w_kind", 1), ("w_skip", 2), ("v_whole", 1))
+              ("v_first", 1), ("v_last", 1), ("w_kind", 1), ("w_skip", 2), ("v_whole", 1),
+              ("vc_first", 1), ("vc_last", 1), ("l_vcfirst", 1), ("l_vclast", 1))
 
 # the modes of `_run`, numpy ints so that numba types them int64 rather than as constants
 # (one compilation of `_run` for both)
@@ -269,8 +272,8 @@ def _in_frame(P, p):
 
 
 @_inlined
-def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first, v_last,
-             w_kind, w_skip, center, A):
+def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, w_kind, w_skip,
+             floats, ints, center, A):
     """True if, at the state of joint transforms T, a surface point of a link flagged in
     row lies strictly inside an obstacle: a certain collision (the link's surface crosses
     the obstacle's), found without the exact layer. Witness points (v_local, in the joint
@@ -282,9 +285,14 @@ def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_firs
     Obstacle by obstacle: one whose bounding sphere the link's (l_local, l_radius; its
     points lie within) stays apart from (by WITNESS_MARGIN) holds none of its points and is
     passed; another is brought into the link's joint frame once, so that a point costs one
-    affine map (the points are not placed in the world). center (3,) and A (3, 4): scratch."""
+    affine map (the points are not placed in the world), and the link's points are tested
+    cluster by cluster (vc_*), a cluster whose sphere holds no point inside the obstacle
+    passed whole: its centre farther than its radius from the (shrunk) obstacle. center (3,)
+    and A (3, 4): scratch."""
+    vc_local, vc_radius, vc_first, vc_last, l_vcfirst, l_vclast = _fields(
+        floats, ints, "vc_local vc_radius vc_first vc_last l_vcfirst l_vclast")
     inside = 1e-9
-    for l in range(v_first.shape[0]):
+    for l in range(l_vcfirst.shape[0]):
         if not row[l]:
             continue
         j = l_joint[l]
@@ -303,9 +311,15 @@ def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_firs
                 m1 = T[j, 0, 1] * n0 + T[j, 1, 1] * n1 + T[j, 2, 1] * n2
                 m2 = T[j, 0, 2] * n0 + T[j, 1, 2] * n1 + T[j, 2, 2] * n2
                 level = s[0] - inside - (T[j, 0, 3] * n0 + T[j, 1, 3] * n1 + T[j, 2, 3] * n2)
-                for v in range(v_first[l], v_last[l]):
-                    if m0 * v_local[v, 0] + m1 * v_local[v, 1] + m2 * v_local[v, 2] < level:
-                        return True
+                for k in range(l_vcfirst[l], l_vclast[l]):
+                    # m is a unit vector: the cluster's points are no lower than its centre
+                    # less its radius
+                    if (m0 * vc_local[k, 0] + m1 * vc_local[k, 1] + m2 * vc_local[k, 2]
+                            - vc_radius[k] >= level):
+                        continue
+                    for v in range(vc_first[k], vc_last[k]):
+                        if m0 * v_local[v, 0] + m1 * v_local[v, 1] + m2 * v_local[v, 2] < level:
+                            return True
                 continue
             if kind == 0:
                 bound = np.sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
@@ -323,22 +337,44 @@ def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_firs
                     A[r, k] = P[0, r] * T[j, 0, k] + P[1, r] * T[j, 1, k] + P[2, r] * T[j, 2, k]
                 A[r, 3] = (P[0, r] * (T[j, 0, 3] - P[0, 3]) + P[1, r] * (T[j, 1, 3] - P[1, 3])
                            + P[2, r] * (T[j, 2, 3] - P[2, 3]))
-            for v in range(v_first[l], v_last[l]):
-                x, y, z = v_local[v, 0], v_local[v, 1], v_local[v, 2]
+            for k in range(l_vcfirst[l], l_vclast[l]):
+                x, y, z = vc_local[k, 0], vc_local[k, 1], vc_local[k, 2]
                 a = A[0, 0] * x + A[0, 1] * y + A[0, 2] * z + A[0, 3]
                 b = A[1, 0] * x + A[1, 1] * y + A[1, 2] * z + A[1, 3]
                 c = A[2, 0] * x + A[2, 1] * y + A[2, 2] * z + A[2, 3]
-                if kind == 0:
-                    hit = abs(a) < s[0] - inside and abs(b) < s[1] - inside and abs(c) < s[2] - inside
+                r = vc_radius[k]
+                if kind == 0:          # the centre's distance to the box, squared
+                    e0, e1 = max(abs(a) - s[0], 0.0), max(abs(b) - s[1], 0.0)
+                    e2 = max(abs(c) - s[2], 0.0)
+                    if e0 * e0 + e1 * e1 + e2 * e2 > r * r:
+                        continue
                 elif kind == 1:
-                    hit = a * a + b * b + c * c < (s[0] - inside) ** 2
+                    if a * a + b * b + c * c > (s[0] + r) ** 2:
+                        continue
                 elif kind == 2:
-                    hit = abs(c) < s[1] - inside and a * a + b * b < (s[0] - inside) ** 2
+                    if abs(c) > s[1] + r or a * a + b * b > (s[0] + r) ** 2:
+                        continue
                 else:
                     e = max(abs(c) - s[1], 0.0)
-                    hit = a * a + b * b + e * e < (s[0] - inside) ** 2
-                if hit:
-                    return True
+                    if a * a + b * b + e * e > (s[0] + r) ** 2:
+                        continue
+                for v in range(vc_first[k], vc_last[k]):
+                    x, y, z = v_local[v, 0], v_local[v, 1], v_local[v, 2]
+                    a = A[0, 0] * x + A[0, 1] * y + A[0, 2] * z + A[0, 3]
+                    b = A[1, 0] * x + A[1, 1] * y + A[1, 2] * z + A[1, 3]
+                    c = A[2, 0] * x + A[2, 1] * y + A[2, 2] * z + A[2, 3]
+                    if kind == 0:
+                        hit = (abs(a) < s[0] - inside and abs(b) < s[1] - inside
+                               and abs(c) < s[2] - inside)
+                    elif kind == 1:
+                        hit = a * a + b * b + c * c < (s[0] - inside) ** 2
+                    elif kind == 2:
+                        hit = abs(c) < s[1] - inside and a * a + b * b < (s[0] - inside) ** 2
+                    else:
+                        e = max(abs(c) - s[1], 0.0)
+                        hit = a * a + b * b + e * e < (s[0] - inside) ** 2
+                    if hit:
+                        return True
     return False
 
 
@@ -565,8 +601,8 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d, o_cull, skip = _fields(
         floats, ints, "box_c box_r box_h cap_a cap_b cap_r hs_n hs_d o_cull skip")
     pairs, t_meta, t_grid, t_nodes = _fields(floats, ints, "pairs t_meta t_grid t_nodes")
-    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
-        floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
+    v_local, w_pose, w_size, w_kind, w_skip = _fields(
+        floats, ints, "v_local w_pose w_size w_kind w_skip")
     J, L, G, S, P = parent.shape[0], l_joint.shape[0], g_first.shape[0], s_local.shape[0], pairs.shape[0]
     B, C = box_c.shape[0], cap_a.shape[0]
     O = B + C + hs_n.shape[0]
@@ -717,7 +753,7 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
         # none (only pairs failing) has none to find
         if (witness and not free
                 and _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size,
-                             v_first, v_last, w_kind, w_skip, center, A)):
+                             w_kind, w_skip, floats, ints, center, A)):
             count = -1
             break
         for p in range(P):
@@ -1105,14 +1141,14 @@ def first_witness(Q, flags, floats, ints):
     """Index of the first state Q[i] (N, dof) with a certain collision (`_witness`) of a
     link its flags row (L + P,) marks, or -1."""
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
-    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
-        floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
+    v_local, w_pose, w_size, w_kind, w_skip = _fields(
+        floats, ints, "v_local w_pose w_size w_kind w_skip")
     l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
     T, center, A = np.empty((parent.shape[0], 3, 4)), np.empty(3), np.empty((3, 4))
     for i in range(Q.shape[0]):
         _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
-        if _witness(T, flags[i], l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first,
-                    v_last, w_kind, w_skip, center, A):
+        if _witness(T, flags[i], l_joint, l_local, l_radius, v_local, w_pose, w_size, w_kind,
+                    w_skip, floats, ints, center, A):
             return i
     return -1
 
@@ -1333,11 +1369,11 @@ def state_check(Q, lower, upper, floats, ints, flags):
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
     T = np.empty((parent.shape[0], 3, 4))
     _joint_transforms(Q[0], parent, placement, axis, prismatic, T)
-    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
-        floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
+    v_local, w_pose, w_size, w_kind, w_skip = _fields(
+        floats, ints, "v_local w_pose w_size w_kind w_skip")
     l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
-    if _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, v_first, v_last,
-                w_kind, w_skip, np.empty(3), np.empty((3, 4))):
+    if _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, w_kind, w_skip,
+                floats, ints, np.empty(3), np.empty((3, 4))):
         return 1
     if _plane_candidate(row, floats, ints) and _separated_at(T, row, floats, ints):
         return 0

@@ -102,6 +102,68 @@ def test_witness_points_lie_within_their_links_bounding_spheres(panda):
         assert reach <= radius[link] + 1e-9, (checker.bodies[link].name, reach, radius[link])
 
 
+def test_witness_clusters_cover_each_links_points_within_their_spheres(panda):
+    """The witness passes a cluster of points whose sphere holds no point inside an
+    obstacle: sound only because the clusters of a link hold each of its points once, each
+    within its cluster's sphere."""
+    _, checker = panda
+    floats, ints = checker._args
+    points, first, last = (fast.unpacked(floats, ints, name) for name in
+                           ("v_local", "v_first", "v_last"))
+    centre, radius, c_first, c_last, l_first, l_last = (
+        fast.unpacked(floats, ints, name) for name in
+        ("vc_local", "vc_radius", "vc_first", "vc_last", "l_vcfirst", "l_vclast"))
+    for link in range(len(first)):
+        clusters = range(l_first[link], l_last[link])
+        rows = np.concatenate([np.arange(c_first[k], c_last[k]) for k in clusters] or [[]])
+        assert np.array_equal(rows, np.arange(first[link], last[link])), link
+        for k in clusters:
+            reach = np.linalg.norm(points[c_first[k]:c_last[k]] - centre[k], axis=1).max()
+            assert reach <= radius[k] and c_last[k] - c_first[k] <= 32, (link, k)
+
+
+def test_the_witness_finds_every_state_with_a_surface_point_inside_an_obstacle(panda):
+    """fast.first_witness against every witness point placed by pinocchio and tested
+    against every padded obstacle in numpy: the same verdict at every state (the clusters
+    pass no point that is inside)."""
+    world, checker = panda
+    model, data = checker._model, checker._model.createData()
+    floats, ints = checker._args
+    points, first, last, joint = (fast.unpacked(floats, ints, name) for name in
+                                  ("v_local", "v_first", "v_last", "l_joint"))
+    every_link = np.ones((1, len(checker.bodies) + len(checker.checked_pairs)), dtype=np.uint8)
+    found = 0
+    for q in _states(checker, 300, seed=4):
+        pin.forwardKinematics(model, data, q)
+        inside = False
+        for link in range(len(first)):
+            pose = data.oMi[int(joint[link])]
+            world_points = points[first[link]:last[link]] @ pose.rotation.T + pose.translation
+            for o in world.obstacles:
+                local = (world_points - o.pose[:3, 3]) @ o.pose[:3, :3]
+                inside |= bool(_strictly_inside(o.shape, local).any())
+        found += inside
+        assert (fast.first_witness(q[None, :], every_link, *checker._args) == 0) == inside, q
+    assert found >= 30
+
+
+def _strictly_inside(shape: Shape, p: np.ndarray) -> np.ndarray:
+    """Which points p (N, 3), in the obstacle's frame, lie inside it padded by PAD, by more
+    than the witness's 1e-9 m."""
+    e = 1e-9
+    if shape.kind == "box":
+        return np.all(np.abs(p) < np.asarray(shape.size) / 2 + PAD - e, axis=1)
+    if shape.kind == "sphere":
+        return np.linalg.norm(p, axis=1) < shape.radius + PAD - e
+    if shape.kind == "cylinder":
+        return ((np.abs(p[:, 2]) < shape.length / 2 + PAD - e)
+                & (np.hypot(p[:, 0], p[:, 1]) < shape.radius + PAD - e))
+    if shape.kind == "capsule":
+        z = np.maximum(np.abs(p[:, 2]) - shape.length / 2, 0.0)
+        return np.sqrt(p[:, 0] ** 2 + p[:, 1] ** 2 + z ** 2) < shape.radius + PAD - e
+    return p @ np.asarray(shape.normal) < shape.offset + PAD - e          # halfspace
+
+
 def test_separated_states_are_apart_by_independent_fcl(panda):
     """fast.separated: a plane between every obstacle and a link's hull vertices means the
     link touches no (padded) obstacle; it finds such planes for most free states."""
@@ -166,7 +228,7 @@ def test_motion_bound_holds_within_its_span(panda):
     world, checker = panda
     model, data = checker._model, checker._model.createData()
     joints = [model.frames[body.frame].parentJoint for body in checker.bodies]
-    v_first, v_last, v_local, _ = _surface_arrays(model, checker.bodies)
+    v_first, v_last, v_local, *_ = _surface_arrays(model, checker.bodies)
     points = [v_local[a:b] for a, b in zip(v_first, v_last)]
     rng = np.random.default_rng(7)
     lower, upper = checker.robot.lower, checker.robot.upper
