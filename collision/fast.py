@@ -1185,20 +1185,36 @@ def geometry_poses(q, parent, placement, axis, prismatic, g_joint, g_local, o_sp
 
 
 @_inlined
-def _lowest(T, j, v_local, first, last, n):
-    """min over the placed points v_local[first:last] (joint j's frame) of n . x."""
+def _lowest(T, j, l, v_local, clusters, n):
+    """min over link l's placed points (v_local, joint j's frame) of n . x, for a unit n:
+    cluster by cluster (the witness fields' vc_*, as the tuple `clusters`), the one whose
+    sphere reaches lowest first, then only those whose sphere reaches below the least point
+    found (the others cannot lower it: their points lie within their spheres)."""
+    vc_local, vc_radius, vc_first, vc_last, l_vcfirst, l_vclast = clusters
     # n in joint j's frame: one rotation instead of placing every point
     m0 = T[j, 0, 0] * n[0] + T[j, 1, 0] * n[1] + T[j, 2, 0] * n[2]
     m1 = T[j, 0, 1] * n[0] + T[j, 1, 1] * n[1] + T[j, 2, 1] * n[2]
     m2 = T[j, 0, 2] * n[0] + T[j, 1, 2] * n[1] + T[j, 2, 2] * n[2]
+    first, reach = -1, np.inf
+    for k in range(l_vcfirst[l], l_vclast[l]):
+        b = m0 * vc_local[k, 0] + m1 * vc_local[k, 1] + m2 * vc_local[k, 2] - vc_radius[k]
+        if b < reach:
+            first, reach = k, b
     low = np.inf
-    for v in range(first, last):
-        low = min(low, m0 * v_local[v, 0] + m1 * v_local[v, 1] + m2 * v_local[v, 2])
+    if first >= 0:
+        for v in range(vc_first[first], vc_last[first]):
+            low = min(low, m0 * v_local[v, 0] + m1 * v_local[v, 1] + m2 * v_local[v, 2])
+    for k in range(l_vcfirst[l], l_vclast[l]):
+        if k == first or (m0 * vc_local[k, 0] + m1 * vc_local[k, 1] + m2 * vc_local[k, 2]
+                          - vc_radius[k] >= low):
+            continue
+        for v in range(vc_first[k], vc_last[k]):
+            low = min(low, m0 * v_local[v, 0] + m1 * v_local[v, 1] + m2 * v_local[v, 2])
     return low + T[j, 0, 3] * n[0] + T[j, 1, 3] * n[1] + T[j, 2, 3] * n[2]
 
 
 @_inlined
-def _plane_gap(T, j, v_local, first, last, P, s, kind, n):
+def _plane_gap(T, j, l, v_local, clusters, P, s, kind, n):
     """min of n . x over the link's points minus max of n . y over obstacle (P, s, kind):
     for a unit n, a lower bound on their distance (a separating plane when > 0)."""
     na = n[0] * P[0, 2] + n[1] * P[1, 2] + n[2] * P[2, 2]          # along the local z axis
@@ -1212,20 +1228,20 @@ def _plane_gap(T, j, v_local, first, last, P, s, kind, n):
         top += abs(na) * s[1] + s[0] * np.sqrt(max(1.0 - na * na, 0.0))
     else:
         top += abs(na) * s[1] + s[0]
-    return _lowest(T, j, v_local, first, last, n) - top
+    return _lowest(T, j, l, v_local, clusters, n) - top
 
 
 @_inlined
-def _separation(T, l, o, l_joint, lcenter, v_local, v_first, v_last, w_pose, w_size, w_kind):
+def _separation(T, l, o, l_joint, lcenter, v_local, clusters, w_pose, w_size, w_kind, n):
     """A lower bound on the distance from link l's points' hull to obstacle o: the best of a
     few separating-plane gaps (the direction from the obstacle's nearest point to the link's
-    centre; for boxes also their face normals); exact for halfspaces."""
+    centre; for boxes also their face normals); exact for halfspaces. clusters: the
+    witness fields' vc_* (`_lowest`); n (3,): scratch."""
     P, s, kind = w_pose[o], w_size[o], w_kind[o]
-    j, first, last = l_joint[l], v_first[l], v_last[l]
-    n = np.empty(3)
+    j = l_joint[l]
     if kind == 4:
         n[0], n[1], n[2] = P[0, 2], P[1, 2], P[2, 2]
-        return _lowest(T, j, v_local, first, last, n) - s[0]
+        return _lowest(T, j, l, v_local, clusters, n) - s[0]
     a, b, c = _in_frame(P, lcenter)
     # the obstacle's nearest point to the centre (local), for the direction from it
     if kind == 0:
@@ -1246,14 +1262,14 @@ def _separation(T, l, o, l_joint, lcenter, v_local, v_first, v_last, w_pose, w_s
     if norm > 0:
         for i in range(3):
             n[i] = (P[i, 0] * na + P[i, 1] * nb + P[i, 2] * nc) / norm
-        best = _plane_gap(T, j, v_local, first, last, P, s, kind, n)
+        best = _plane_gap(T, j, l, v_local, clusters, P, s, kind, n)
     if kind == 0:
         for i in range(3):
             side = a if i == 0 else b if i == 1 else c
             sign = 1.0 if side >= 0 else -1.0
             for k in range(3):
                 n[k] = sign * P[k, i]
-            best = max(best, _plane_gap(T, j, v_local, first, last, P, s, kind, n))
+            best = max(best, _plane_gap(T, j, l, v_local, clusters, P, s, kind, n))
     return best
 
 
@@ -1292,16 +1308,17 @@ def _separated_at(T, row, floats, ints):
     """True if, at the joint transforms T, a separating plane parts every link the flags
     row marks from every obstacle."""
     l_local, l_joint = _fields(floats, ints, "l_local l_joint")
-    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
-        floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
-    center = np.empty(3)
+    v_local, w_pose, w_size, w_kind, w_skip = _fields(
+        floats, ints, "v_local w_pose w_size w_kind w_skip")
+    clusters = _fields(floats, ints, "vc_local vc_radius vc_first vc_last l_vcfirst l_vclast")
+    center, n = np.empty(3), np.empty(3)
     for l in range(l_joint.shape[0]):
         if not row[l]:
             continue
         _place(T, l_joint[l], l_local[l], center)
         for o in range(w_kind.shape[0]):
-            if not w_skip[l, o] and _separation(T, l, o, l_joint, center, v_local, v_first,
-                                                v_last, w_pose, w_size, w_kind) <= 0.0:
+            if not w_skip[l, o] and _separation(T, l, o, l_joint, center, v_local, clusters,
+                                                w_pose, w_size, w_kind, n) <= 0.0:
                 return False
     return True
 
@@ -1314,14 +1331,15 @@ def certify_world(qa, qb, start, end, l, least, carried, floats, ints):
     a state's bound certifies less than `least` either side (the exact layer goes on)."""
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
     l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
-    v_local, w_pose, w_size, v_first, v_last, w_kind, w_skip = _fields(
-        floats, ints, "v_local w_pose w_size v_first v_last w_kind w_skip")
+    v_local, w_pose, w_size, w_kind, w_skip = _fields(
+        floats, ints, "v_local w_pose w_size w_kind w_skip")
+    clusters = _fields(floats, ints, "vc_local vc_radius vc_first vc_last l_vcfirst l_vclast")
     # borrowed views (zenplan.borrowed: no reference counting), the arrays kept until the
     # return (keep_alive)
     qa, qb, carried = borrowed((qa, qb, carried))
     owned = (_abs_difference(qa, qb), np.empty(qa.shape[0]), np.empty((parent.shape[0], 3, 4)),
-             np.empty(parent.shape[0]), np.empty(3))
-    dq, q, T, row, center = borrowed(owned)
+             np.empty(parent.shape[0]), np.empty(3), np.empty(3))
+    dq, q, T, row, center, n = borrowed(owned)
     covered, guess, ahead_lo, ahead_hi = start, 0.0, np.inf, np.inf
     while covered < end:
         t = min(covered + guess, end)
@@ -1332,8 +1350,8 @@ def certify_world(qa, qb, start, end, l, least, carried, floats, ints):
         d = np.inf
         for o in range(w_kind.shape[0]):
             if not w_skip[l, o]:
-                d = min(d, _separation(T, l, o, l_joint, center, v_local, v_first, v_last,
-                                       w_pose, w_size, w_kind))
+                d = min(d, _separation(T, l, o, l_joint, center, v_local, clusters, w_pose,
+                                       w_size, w_kind, n))
         if not d > 0:
             break
         _motion_row(T, l, dq, 0.0, axis, prismatic, l_joint, l_local, l_radius, carried, row)
