@@ -1401,8 +1401,8 @@ def _surface_arrays(model: pin.Model, bodies: list[_Body]) -> tuple:
     whether every geometry of a body is a mesh or a box (its points' hull then holds it);
     and the points in clusters of neighbours (at most WITNESS_CLUSTER; `_sphere_groups`),
     rows vc_first[c]:vc_last[c] of v_local within a sphere (vc_local, vc_radius), body b's
-    clusters l_vcfirst[b]:l_vclast[b]: `fast._witness` passes a cluster whose sphere no
-    point of an obstacle is in (on the xArm7, hull vertices run to 800 a link)."""
+    clusters l_vcfirst[b]:l_vclast[b]. `fast._witness` and `fast._lowest` pass whole the
+    clusters whose sphere cannot matter (on the xArm7, hull vertices run to 800 a link)."""
     v_first, v_last, parts, count = [], [], [np.zeros((0, 3))], 0
     clusters = {"vc_local": [np.zeros((0, 3))], "vc_radius": [np.zeros(0)], "vc_first": [],
                 "vc_last": [], "l_vcfirst": [], "l_vclast": []}

@@ -167,7 +167,6 @@ def _fields(typingctx, floats, ints, names):
     return signature, codegen
 
 
-
 @_inlined
 def _joint_transforms(q, parent, placement, axis, prismatic, out):
     """out[j] (3, 4) = pose of joint j's frame in the world at q (out[0]: identity)."""

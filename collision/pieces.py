@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from zenplan.collision.fast import _axis_distance, _joint_transforms, _place_geometry, _table_node
 from zenplan.borrowed import borrowed, keep_alive
+from zenplan.collision.fast import _axis_distance, _joint_transforms, _place_geometry, _table_node
 from zenplan.jit import njit, register_jitable
 from zenplan.worlds.model import Shape
 
