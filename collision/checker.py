@@ -489,7 +489,7 @@ class CollisionChecker:
         surface point strictly inside an obstacle proves a collision without the exact
         layer (fast._witness), a plane between an obstacle and the points' hull its absence
         (fast.separated)."""
-        v_first, v_last, v_local, spanned, clusters = robot.surface
+        _, _, v_local, spanned, clusters = robot.surface
         kinds, poses, sizes, columns = [], [], [], []
         for k, o in enumerate(self.world.obstacles):
             s, pose = grown(o.shape, self.padding), o.pose[:3].copy()     # as FCL holds it
@@ -512,7 +512,7 @@ class CollisionChecker:
             columns.append(k)
         listed = [all(self._ignored[b, k] or k in columns for k in range(len(self.world.obstacles)))
                   for b in range(len(self.bodies))]
-        return dict(v_first=v_first, v_last=v_last, **clusters,
+        return dict(**clusters,
                     v_whole=np.array([a and b for a, b in zip(spanned, listed)], dtype=np.int64),
                     v_local=v_local, w_kind=np.array(kinds, dtype=np.int64),
                     w_pose=np.array(poses).reshape(-1, 3, 4), w_size=np.array(sizes).reshape(-1, 3),
@@ -1404,8 +1404,7 @@ def _surface_arrays(model: pin.Model, bodies: list[_Body]) -> tuple:
     clusters l_vcfirst[b]:l_vclast[b]. `fast._witness` and `fast._lowest` pass whole the
     clusters whose sphere cannot matter (on the xArm7, hull vertices run to 800 a link)."""
     v_first, v_last, parts, count = [], [], [np.zeros((0, 3))], 0
-    clusters = {"vc_local": [np.zeros((0, 3))], "vc_radius": [np.zeros(0)], "vc_first": [],
-                "vc_last": [], "l_vcfirst": [], "l_vclast": []}
+    centres, radii, c_first, c_last, l_first, l_last = [], [], [], [], [], []
     for body in bodies:
         local_frame = model.frames[body.frame].placement.homogeneous
         points = [np.zeros((0, 3))]
@@ -1415,23 +1414,25 @@ def _surface_arrays(model: pin.Model, bodies: list[_Body]) -> tuple:
         points = np.concatenate(points)
         groups = _sphere_groups(points, WITNESS_CLUSTER) if len(points) else []
         v_first.append(count)
-        clusters["l_vcfirst"].append(len(clusters["vc_first"]))
+        l_first.append(len(c_first))
         for group in groups:
             part = points[group]
             centre = (part.min(axis=0) + part.max(axis=0)) / 2
-            clusters["vc_local"].append(centre[None])
+            centres.append(centre)
             # grown a little for rounding: a cluster passed holds no point inside
-            radius = np.linalg.norm(part - centre, axis=1).max() * (1 + 1e-9) + 1e-9
-            clusters["vc_radius"].append(np.array([radius]))
-            clusters["vc_first"].append(count)
+            radii.append(np.linalg.norm(part - centre, axis=1).max() * (1 + 1e-9) + 1e-9)
+            c_first.append(count)
             parts.append(part)
             count += len(part)
-            clusters["vc_last"].append(count)
+            c_last.append(count)
         v_last.append(count)
-        clusters["l_vclast"].append(len(clusters["vc_first"]))
+        l_last.append(len(c_first))
     spanned = [all(g.shape.kind in ("mesh", "box") for g in body.geometries) for body in bodies]
-    clusters = {k: np.concatenate(v) if k in ("vc_local", "vc_radius") else
-                np.array(v, dtype=np.int64) for k, v in clusters.items()}
+    clusters = dict(vc_local=np.array(centres, dtype=float).reshape(-1, 3),
+                    vc_radius=np.array(radii, dtype=float),
+                    **{name: np.array(values, dtype=np.int64) for name, values in
+                       (("vc_first", c_first), ("vc_last", c_last), ("l_vcfirst", l_first),
+                        ("l_vclast", l_last))})
     return np.array(v_first), np.array(v_last), np.concatenate(parts), spanned, clusters
 
 

@@ -25,12 +25,12 @@ Arrays, all float64 unless said (J joints incl. the universe, L links, G groups,
            periodic: its nodes span one turn and wrap), grid (P, 6) (first node angle,
            spacing and cell half-width of joint 1, the same of joint 2), nodes (N, 3).
   witness: v_local (V, 3) surface points of the links in their joint frames (mesh hull
-           vertices, box corners), link l's rows v_first[l]:v_last[l]; v_whole (L,) int:
-           their hull contains the link and every obstacle it is checked against is listed;
-           w_kind (O,) int, w_pose (O, 3, 4), w_size (O, 3): the obstacles FCL holds as
-           padded primitives, exactly (`_witness`); w_skip (L, O) int. The points in
-           clusters: vc_local (K, 3) and vc_radius (K,) a sphere in the joint frame around
-           rows vc_first[k]:vc_last[k] of v_local, link l's clusters l_vcfirst[l]:l_vclast[l].
+           vertices, box corners), in clusters: vc_local (K, 3) and vc_radius (K,) a sphere
+           in the joint frame around rows vc_first[k]:vc_last[k], link l's clusters
+           l_vcfirst[l]:l_vclast[l]; v_whole (L,) int: their hull contains the link and
+           every obstacle it is checked against is listed; w_kind (O,) int, w_pose
+           (O, 3, 4), w_size (O, 3): the obstacles FCL holds as padded primitives, exactly
+           (`_witness`); w_skip (L, O) int.
 A state is "free" when every sphere, grown by its inflation, clears every obstacle
 and every checked pair; anything else is "uncertain" and goes to the exact layer.
 Tests descend link -> group -> sphere, and centres are computed only where a test needs them.
@@ -80,8 +80,8 @@ FLOAT_FIELDS = (("placement", 3), ("axis", 2), ("l_local", 2), ("l_radius", 1), 
                 ("w_pose", 3), ("w_size", 2), ("vc_local", 2), ("vc_radius", 1))
 INT_FIELDS = (("parent", 1), ("prismatic", 1), ("l_joint", 1), ("l_gfirst", 1), ("l_glast", 1),
               ("g_first", 1), ("g_last", 1), ("skip", 2), ("pairs", 2), ("t_meta", 2),
-              ("v_first", 1), ("v_last", 1), ("w_kind", 1), ("w_skip", 2), ("v_whole", 1),
-              ("vc_first", 1), ("vc_last", 1), ("l_vcfirst", 1), ("l_vclast", 1))
+              ("w_kind", 1), ("w_skip", 2), ("v_whole", 1), ("vc_first", 1), ("vc_last", 1),
+              ("l_vcfirst", 1), ("l_vclast", 1))
 
 # the modes of `_run`, numpy ints so that numba types them int64 rather than as constants
 # (one compilation of `_run` for both)
@@ -271,12 +271,11 @@ def _in_frame(P, p):
 
 
 @_inlined
-def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, w_kind, w_skip,
-             floats, ints, center, A):
+def _witness(T, row, floats, ints, center, A):
     """True if, at the state of joint transforms T, a surface point of a link flagged in
     row lies strictly inside an obstacle: a certain collision (the link's surface crosses
     the obstacle's), found without the exact layer. Witness points (v_local, in the joint
-    frames, link l's rows v_first[l]:v_last[l]) and obstacles (FCL's padded shapes exactly,
+    frames, link l's in its clusters vc_*) and obstacles (FCL's padded shapes exactly,
     w_pose (O, 3, 4) world poses): w_kind 0 box (w_size half extents), 1 sphere (radius),
     2 cylinder (radius, half length), 3 capsule (radius, half length), 4 halfspace
     (normal w_pose[:, 2], inside where n.p < w_size[0]); w_skip (L, O) pairs never checked.
@@ -288,6 +287,9 @@ def _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, w_kind
     cluster by cluster (vc_*), a cluster whose sphere holds no point inside the obstacle
     passed whole: its centre farther than its radius from the (shrunk) obstacle. center (3,)
     and A (3, 4): scratch."""
+    l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
+    v_local, w_pose, w_size, w_kind, w_skip = _fields(
+        floats, ints, "v_local w_pose w_size w_kind w_skip")
     vc_local, vc_radius, vc_first, vc_last, l_vcfirst, l_vclast = _fields(
         floats, ints, "vc_local vc_radius vc_first vc_last l_vcfirst l_vclast")
     inside = 1e-9
@@ -600,8 +602,6 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
     box_c, box_r, box_h, cap_a, cap_b, cap_r, hs_n, hs_d, o_cull, skip = _fields(
         floats, ints, "box_c box_r box_h cap_a cap_b cap_r hs_n hs_d o_cull skip")
     pairs, t_meta, t_grid, t_nodes = _fields(floats, ints, "pairs t_meta t_grid t_nodes")
-    v_local, w_pose, w_size, w_kind, w_skip = _fields(
-        floats, ints, "v_local w_pose w_size w_kind w_skip")
     J, L, G, S, P = parent.shape[0], l_joint.shape[0], g_first.shape[0], s_local.shape[0], pairs.shape[0]
     B, C = box_c.shape[0], cap_a.shape[0]
     O = B + C + hs_n.shape[0]
@@ -751,8 +751,7 @@ def _run(mode, Q, qa, qb, piece_s, piece_w, sweep, floats, ints, out, flags, wit
         # flags, so this is the one place it can find one: a piece written out with
         # none (only pairs failing) has none to find
         if (witness and not free
-                and _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size,
-                             w_kind, w_skip, floats, ints, center, A)):
+                and _witness(T, row, floats, ints, center, A)):
             count = -1
             break
         for p in range(P):
@@ -1140,14 +1139,10 @@ def first_witness(Q, flags, floats, ints):
     """Index of the first state Q[i] (N, dof) with a certain collision (`_witness`) of a
     link its flags row (L + P,) marks, or -1."""
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
-    v_local, w_pose, w_size, w_kind, w_skip = _fields(
-        floats, ints, "v_local w_pose w_size w_kind w_skip")
-    l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
     T, center, A = np.empty((parent.shape[0], 3, 4)), np.empty(3), np.empty((3, 4))
     for i in range(Q.shape[0]):
         _joint_transforms(Q[i], parent, placement, axis, prismatic, T)
-        if _witness(T, flags[i], l_joint, l_local, l_radius, v_local, w_pose, w_size, w_kind,
-                    w_skip, floats, ints, center, A):
+        if _witness(T, flags[i], floats, ints, center, A):
             return i
     return -1
 
@@ -1386,11 +1381,7 @@ def state_check(Q, lower, upper, floats, ints, flags):
     parent, placement, axis, prismatic = _fields(floats, ints, "parent placement axis prismatic")
     T = np.empty((parent.shape[0], 3, 4))
     _joint_transforms(Q[0], parent, placement, axis, prismatic, T)
-    v_local, w_pose, w_size, w_kind, w_skip = _fields(
-        floats, ints, "v_local w_pose w_size w_kind w_skip")
-    l_joint, l_local, l_radius = _fields(floats, ints, "l_joint l_local l_radius")
-    if _witness(T, row, l_joint, l_local, l_radius, v_local, w_pose, w_size, w_kind, w_skip,
-                floats, ints, np.empty(3), np.empty((3, 4))):
+    if _witness(T, row, floats, ints, np.empty(3), np.empty((3, 4))):
         return 1
     if _plane_candidate(row, floats, ints) and _separated_at(T, row, floats, ints):
         return 0

@@ -94,8 +94,9 @@ def test_witness_points_lie_within_their_links_bounding_spheres(panda):
     sound only because every witness point of the link lies within that sphere."""
     _, checker = panda
     floats, ints = checker._args
-    centre, radius, points, first, last = (fast.unpacked(floats, ints, name) for name in
-                                           ("l_local", "l_radius", "v_local", "v_first", "v_last"))
+    centre, radius, points = (fast.unpacked(floats, ints, name) for name in
+                              ("l_local", "l_radius", "v_local"))
+    first, last, *_ = _surface_arrays(checker._model, checker.bodies)
     assert (last > first).sum() >= 8
     for link in np.flatnonzero(last > first):
         reach = np.linalg.norm(points[first[link]:last[link]] - centre[link], axis=1).max()
@@ -108,8 +109,8 @@ def test_witness_clusters_cover_each_links_points_within_their_spheres(panda):
     within its cluster's sphere."""
     _, checker = panda
     floats, ints = checker._args
-    points, first, last = (fast.unpacked(floats, ints, name) for name in
-                           ("v_local", "v_first", "v_last"))
+    points = fast.unpacked(floats, ints, "v_local")
+    first, last, *_ = _surface_arrays(checker._model, checker.bodies)
     centre, radius, c_first, c_last, l_first, l_last = (
         fast.unpacked(floats, ints, name) for name in
         ("vc_local", "vc_radius", "vc_first", "vc_last", "l_vcfirst", "l_vclast"))
@@ -129,8 +130,8 @@ def test_the_witness_finds_every_state_with_a_surface_point_inside_an_obstacle(p
     world, checker = panda
     model, data = checker._model, checker._model.createData()
     floats, ints = checker._args
-    points, first, last, joint = (fast.unpacked(floats, ints, name) for name in
-                                  ("v_local", "v_first", "v_last", "l_joint"))
+    points, joint = (fast.unpacked(floats, ints, name) for name in ("v_local", "l_joint"))
+    first, last, *_ = _surface_arrays(checker._model, checker.bodies)
     every_link = np.ones((1, len(checker.bodies) + len(checker.checked_pairs)), dtype=np.uint8)
     found = 0
     for q in _states(checker, 300, seed=4):
