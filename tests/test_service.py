@@ -370,3 +370,28 @@ def test_sigusr1_writes_the_servers_thread_stacks_and_it_serves_on():
             assert get(s, "zenplan/plan", json.dumps(GOOD).encode())["status"] == "SUCCESS"
     finally:
         assert server.stop() == 0
+
+
+_TGKILL = {"x86_64": 234, "aarch64": 131}.get(__import__("os").uname().machine)
+
+
+@pytest.mark.skipif(sys.platform != "linux" or _TGKILL is None,
+                    reason="tgkill (a signal to one thread of another process) is Linux's")
+def test_sigterm_to_any_thread_stops_the_server():
+    """The kernel delivers a process's SIGTERM to any of its threads. Sent to one of the
+    server's other threads (zenoh's, the worker pool's), it still stops the server."""
+    import ctypes
+    import os
+    import signal
+
+    server = Server("--workers", "1").ready()
+    try:
+        pid = server.process.pid
+        others = [int(t) for t in os.listdir(f"/proc/{pid}/task") if int(t) != pid]
+        assert others, "the server has no thread but its main one"
+        libc = ctypes.CDLL(None, use_errno=True)
+        assert libc.syscall(_TGKILL, pid, others[-1], int(signal.SIGTERM)) == 0, ctypes.get_errno()
+        assert server.process.wait(timeout=30) == 0
+    finally:
+        if server.process.poll() is None:
+            server.process.kill()

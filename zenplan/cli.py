@@ -18,6 +18,8 @@ from pathlib import Path
 from zenplan.errors import UsageError
 from zenplan.service.transport import DEFAULT_ENDPOINT
 
+STOP_POLL = 0.2          # s: how soon `zenplan serve` and `router` act on SIGINT or SIGTERM
+
 
 def _configuration(text: str):
     """A configuration name, or joint values as '0.1,0.2' or a JSON list."""
@@ -188,11 +190,21 @@ def cmd_request(args) -> int:
 
 
 def _stop_on_signals() -> threading.Event:
-    """An event set by SIGINT or SIGTERM: long-running commands wait on it, then shut down."""
+    """An event set by SIGINT or SIGTERM: long-running commands wait on it
+    (`_wait_for_stop`), then shut down."""
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     return stop
+
+
+def _wait_for_stop(stop: threading.Event) -> None:
+    """stop.wait() in slices of STOP_POLL s. The kernel may deliver a signal to any thread
+    (zenoh's, the worker pool's); Python then runs its handler only when the main thread
+    next returns to the interpreter, which a wait without timeout never does: a server
+    once stayed up 60 s after SIGTERM, its main thread in stop.wait()."""
+    while not stop.wait(STOP_POLL):
+        pass
 
 
 def cmd_router(args) -> int:
@@ -205,7 +217,7 @@ def cmd_router(args) -> int:
                             config_file=args.zenoh_config)
     with zenoh.open(config):
         print(f"zenplan router on {', '.join(args.listen)}", file=sys.stderr, flush=True)
-        stop.wait()
+        _wait_for_stop(stop)
     return 0
 
 
@@ -229,7 +241,7 @@ def cmd_serve(args) -> int:
         print(f"zenplan serving on {', '.join(args.listen or []) or '(no listen endpoint)'} "
               f"as {server.id} ({server.pool.workers} worker processes)", file=sys.stderr,
               flush=True)
-        stop.wait()
+        _wait_for_stop(stop)
     return 0
 
 
